@@ -1,0 +1,28 @@
+#pragma once
+// The plain-text table view: fixed-width columns, every line at most kTableWidth characters.
+//
+//   uavloc dashboard  2023-11-14T22:13:20.000Z  primary lsq
+//   mission <id>  phase <phase>  h .. m  h0 .. m  .. m/s  <n> GDs  eps_s .. gamma_d .. gamma_h .. m
+//   GD          true x   true y    est x    est y    error    bound      n  status       reason
+//   <one row per GD: truth, the primary algorithm's estimate>
+//   summary       localized     mean   median      p95      max
+//   <one line per algorithm>
+//   drone <id> ...   (one line each)
+//   service <id> ... (one line each)
+// Unknown numbers print as "-"; a number too wide for its column switches to %g; text too long for
+// its column is cut and ends in "~".
+#include <string>
+
+#include "uavloc/dashboard/snapshot.hpp"
+
+namespace uavloc::dashboard {
+
+inline constexpr size_t kTableWidth = 100;
+
+// The table of a finalized snapshot, each line ending in '\n'.
+std::string render_table(const Snapshot& s, const std::string& primary);
+
+// "2023-11-14T22:13:20.123Z" (UTC, milliseconds); "-" for 0.
+std::string format_utc(int64_t stamp_ns);
+
+}  // namespace uavloc::dashboard

@@ -1,0 +1,367 @@
+// uavloc-dashboard: the mission monitor and final report (estimated vs true positions).
+//
+// A thin shell (STYLE 13): DDS readers for GroundTruth, MissionState, PositionEstimate, DronePose
+// and ServiceHealth copy every sample into the DDS-free dashboard::Model on the service loop thread;
+// the views (table, JSON report) render Snapshots of it. Modes: live (a table every 2 s until
+// Ctrl-C), --once (settle, print one snapshot) and --until-complete (wait for the mission's final
+// estimates, print the table; exit status 0/1/2, see --help).
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "uavloc/dashboard/json.hpp"
+#include "uavloc/dashboard/model.hpp"
+#include "uavloc/dashboard/snapshot.hpp"
+#include "uavloc/dashboard/table.hpp"
+#include "uavloc/runtime/service.hpp"
+
+namespace {
+
+namespace db = uavloc::dashboard;
+namespace dds = uavloc::dds;
+using uavloc::CommonOptions;
+using uavloc::Service;
+using uavloc::ShutdownSignal;
+
+constexpr const char* kKind = "dashboard";
+
+struct Options {
+  db::Mode mode = db::Mode::kLive;
+  double settle_s = 2.0;
+  double timeout_s = 600.0;
+  std::string json_path;  // empty: no report file
+  std::string primary = "lsq";
+};
+
+int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// --- wire -> view mapping (the only place that knows the IDL types) ---------------------------
+
+db::MissionPhase to_view(uavloc_MissionPhase p) {
+  switch (p) {
+    case uavloc_PHASE_PLANNED: return db::MissionPhase::kPlanned;
+    case uavloc_PHASE_FLYING: return db::MissionPhase::kFlying;
+    case uavloc_PHASE_DONE: return db::MissionPhase::kDone;
+  }
+  return db::MissionPhase::kUnknown;
+}
+
+db::EstimateStatus to_view(uavloc_EstimateStatus s) {
+  switch (s) {
+    case uavloc_STATUS_INSUFFICIENT: return db::EstimateStatus::kInsufficient;
+    case uavloc_STATUS_PROVISIONAL: return db::EstimateStatus::kProvisional;
+    case uavloc_STATUS_FINAL: return db::EstimateStatus::kFinal;
+    case uavloc_STATUS_FAILED: return db::EstimateStatus::kFailed;
+  }
+  return db::EstimateStatus::kInsufficient;
+}
+
+db::LinkState to_view(uavloc_LinkState l) {
+  switch (l) {
+    case uavloc_LINK_OK: return db::LinkState::kOk;
+    case uavloc_LINK_LOST: return db::LinkState::kLost;
+    case uavloc_LINK_UNKNOWN: break;
+  }
+  return db::LinkState::kUnknown;
+}
+
+db::ServiceState to_view(uavloc_ServiceState s) {
+  switch (s) {
+    case uavloc_SERVICE_STARTING: return db::ServiceState::kStarting;
+    case uavloc_SERVICE_RUNNING: return db::ServiceState::kRunning;
+    case uavloc_SERVICE_DEGRADED: return db::ServiceState::kDegraded;
+    case uavloc_SERVICE_STOPPING: return db::ServiceState::kStopping;
+  }
+  return db::ServiceState::kStarting;
+}
+
+db::MissionView to_view(const uavloc_MissionState& m) {
+  db::MissionView v;
+  v.mission_id = m.mission_id;
+  v.phase = to_view(m.phase);
+  v.altitude_m = m.altitude_m;
+  v.gd_height_m = m.gd_height_m;
+  v.speed_mps = m.speed_mps;
+  v.gd_count = m.gd_count;
+  v.eps_s_m = m.eps_s_m;
+  v.gamma_d_m = m.gamma_d_m;
+  v.gamma_h_m = m.gamma_h_m;
+  v.stamp_ns = m.stamp_ns;
+  return v;
+}
+
+db::EstimateView to_view(const uavloc_PositionEstimate& e) {
+  db::EstimateView v;
+  v.x_m = e.x_m;
+  v.y_m = e.y_m;
+  v.bound_m = e.bound_m;
+  v.n = e.measurements;
+  v.status = to_view(e.status);
+  v.reason = e.reason;
+  v.stamp_ns = e.stamp_ns;
+  return v;
+}
+
+db::DroneView to_view(const uavloc_DronePose& p) {
+  db::DroneView v;
+  v.drone_id = p.drone_id;
+  v.x_m = p.x_m;
+  v.y_m = p.y_m;
+  v.z_m = p.z_m;
+  v.link = to_view(p.link);
+  v.fix_type = p.fix_type;
+  v.stamp_ns = p.stamp_ns;
+  return v;
+}
+
+db::ServiceView to_view(const uavloc_ServiceHealth& h, bool alive) {
+  db::ServiceView v;
+  v.service = h.service_id;
+  v.kind = h.kind;
+  v.alive = alive;
+  v.state = to_view(h.state);
+  for (uint32_t i = 0; i < h.counters._length; ++i) {
+    v.counters[h.counters._buffer[i].name] = h.counters._buffer[i].value;
+  }
+  v.last_error = h.last_error;
+  v.stamp_ns = h.stamp_ns;
+  v.pid = h.pid;
+  return v;
+}
+
+// DronePose is a deep transient-local stream (a whole mission per drone). The dashboard only shows
+// the latest pose, so its reader keeps one sample per drone; the backlog still arrives and is
+// drained, each sample replacing the previous one. The other policies come from the topic.
+dds::Qos latest_only() {
+  dds::Qos q;
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+
+// Fails early (before any waiting) when the report could not be written at exit.
+void check_writable(const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("--json: cannot create " + tmp + ": " + std::strerror(errno));
+  ::close(fd);
+  ::unlink(tmp.c_str());
+}
+
+class Dashboard {
+ public:
+  Dashboard(const CommonOptions& common, const uavloc::config::StationConfig& cfg,
+            ShutdownSignal& shutdown, Options opt)
+      : opt_(std::move(opt)),
+        svc_(kKind, common, cfg, shutdown),
+        truth_(svc_.participant()),
+        missions_(svc_.participant()),
+        estimates_(svc_.participant()),
+        pose_topic_(dds::make_topic<uavloc_DronePose>(svc_.participant())),
+        poses_(svc_.participant(), pose_topic_, &pose_qos_),
+        health_(svc_.participant()),
+        truth_rc_(truth_.reader.handle()),
+        missions_rc_(missions_.reader.handle()),
+        estimates_rc_(estimates_.reader.handle()),
+        poses_rc_(poses_.handle()),
+        health_rc_(health_.reader.handle()),
+        truth_in_(svc_.health().counter("truth_in")),
+        missions_in_(svc_.health().counter("missions_in")),
+        estimates_in_(svc_.health().counter("estimates_in")),
+        poses_in_(svc_.health().counter("poses_in")),
+        health_in_(svc_.health().counter("health_in")) {
+    svc_.on_readable(truth_rc_.handle(), [this] { take_truth(); });
+    svc_.on_readable(missions_rc_.handle(), [this] { take_missions(); });
+    svc_.on_readable(estimates_rc_.handle(), [this] { take_estimates(); });
+    svc_.on_readable(poses_rc_.handle(), [this] { take_poses(); });
+    svc_.on_readable(health_rc_.handle(), [this] { take_health(); });
+  }
+
+  int run() {
+    const db::RunPolicy policy(opt_.mode, steady_ns(), opt_.settle_s, opt_.timeout_s, opt_.primary);
+    db::Decision decision = db::Decision::kContinue;
+    svc_.every(std::chrono::milliseconds(200), [&] {
+      if (decision != db::Decision::kContinue) return;
+      decision = policy.decide(steady_ns(), snapshot());
+      if (decision != db::Decision::kContinue) svc_.stop();
+    });
+    if (opt_.mode == db::Mode::kUntilComplete) {
+      svc_.every(std::chrono::seconds(2), [&] {
+        std::fprintf(stderr, "waiting: %s\n", db::progress_line(snapshot(), opt_.primary).c_str());
+      });
+    }
+    if (opt_.mode == db::Mode::kLive) {
+      svc_.every(std::chrono::seconds(2), [&] {
+        std::fputs(db::render_table(snapshot(), opt_.primary).c_str(), stdout);
+        std::fputs("\n", stdout);
+        std::fflush(stdout);
+      });
+    }
+    svc_.run();
+
+    // Whatever arrived between the last wake-up and the stop belongs in the report.
+    take_truth();
+    take_missions();
+    take_estimates();
+    take_poses();
+    take_health();
+    const db::Snapshot s = snapshot();
+    const bool timed_out = decision == db::Decision::kTimedOut;
+    if (timed_out) {
+      spdlog::warn("timed out after {} s before the mission was complete", opt_.timeout_s);
+    }
+    if (opt_.mode != db::Mode::kLive) {
+      std::fputs(db::render_table(s, opt_.primary).c_str(), stdout);
+      std::fflush(stdout);
+    }
+    if (!opt_.json_path.empty()) {
+      db::write_file_atomic(opt_.json_path,
+                            db::report_json(s, {opt_.primary, db::is_complete(s, opt_.primary)}));
+      spdlog::info("report written to {}", opt_.json_path);
+    }
+    return db::exit_status(s, opt_.primary, timed_out);
+  }
+
+ private:
+  db::Snapshot snapshot() const { return model_.snapshot(uavloc::SystemClock::instance().now_ns()); }
+
+  void take_truth() {
+    truth_.reader.take([&](const dds::Sample<uavloc_GroundTruth>& s) {
+      if (!s.info.valid_data) return;
+      ++truth_in_;
+      model_.set_truth(s.data.gd_id, s.data.x_m, s.data.y_m, s.data.z_m);
+    }, truth_rc_.handle());
+  }
+
+  void take_missions() {
+    missions_.reader.take([&](const dds::Sample<uavloc_MissionState>& s) {
+      if (!s.info.valid_data) return;
+      ++missions_in_;
+      model_.set_mission(to_view(s.data));
+    }, missions_rc_.handle());
+  }
+
+  void take_estimates() {
+    estimates_.reader.take([&](const dds::Sample<uavloc_PositionEstimate>& s) {
+      if (!s.info.valid_data) return;
+      ++estimates_in_;
+      model_.set_estimate(s.data.gd_id, s.data.algorithm, to_view(s.data));
+    }, estimates_rc_.handle());
+  }
+
+  void take_poses() {
+    poses_.take([&](const dds::Sample<uavloc_DronePose>& s) {
+      if (!s.info.valid_data) return;
+      ++poses_in_;
+      model_.set_drone(to_view(s.data));
+    }, poses_rc_.handle());
+  }
+
+  // alive = the instance is ALIVE. A writer that goes away (clean exit: NOT_ALIVE_NO_WRITERS) or
+  // stops asserting liveliness for qos::kHealthLease (crash, SIGKILL) or disposes its instance
+  // makes it not alive; such a state change may come as an invalid sample that carries no data,
+  // hence the instance handle -> service id map.
+  void take_health() {
+    health_.reader.take([&](const dds::Sample<uavloc_ServiceHealth>& s) {
+      const bool alive = s.info.instance_state == DDS_IST_ALIVE;
+      if (!s.info.valid_data) {
+        const auto it = service_by_instance_.find(s.info.instance_handle);
+        if (it != service_by_instance_.end()) model_.set_service_alive(it->second, alive);
+        return;
+      }
+      ++health_in_;
+      if (svc_.id() == s.data.service_id) return;  // not our own health
+      service_by_instance_[s.info.instance_handle] = s.data.service_id;
+      model_.set_service(to_view(s.data, alive));
+    }, health_rc_.handle());
+  }
+
+  Options opt_;
+  Service svc_;  // first DDS member: its participant outlives every reader below
+  dds::Subscription<uavloc_GroundTruth> truth_;
+  dds::Subscription<uavloc_MissionState> missions_;
+  dds::Subscription<uavloc_PositionEstimate> estimates_;
+  dds::Qos pose_qos_ = latest_only();
+  dds::Topic<uavloc_DronePose> pose_topic_;
+  dds::Reader<uavloc_DronePose> poses_;
+  dds::Subscription<uavloc_ServiceHealth> health_;
+  dds::ReadCondition truth_rc_, missions_rc_, estimates_rc_, poses_rc_, health_rc_;
+  std::atomic<uint64_t>& truth_in_;
+  std::atomic<uint64_t>& missions_in_;
+  std::atomic<uint64_t>& estimates_in_;
+  std::atomic<uint64_t>& poses_in_;
+  std::atomic<uint64_t>& health_in_;
+  db::Model model_;
+  std::map<dds_instance_handle_t, std::string> service_by_instance_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ShutdownSignal shutdown;  // first: blocks SIGINT/SIGTERM before any thread exists
+
+  CLI::App app{
+      "uavloc-dashboard: monitor of a uavloc mission and its final report.\n"
+      "Reads GroundTruth, MissionState, PositionEstimate, DronePose and ServiceHealth and shows,\n"
+      "per ground device, the true position next to the primary algorithm's estimate, its error\n"
+      "and bound, then per-algorithm error statistics, the drones and the services.\n"
+      "Modes: live (default: a table every 2 s until Ctrl-C), --once, --until-complete.\n"
+      "Exit status: 0 every GD known from GroundTruth has a final estimate by the primary\n"
+      "algorithm, 1 some have not (or an error occurred), 2 --until-complete timed out."};
+  CommonOptions common;
+  uavloc::add_common_options(app, common);
+  Options opt;
+  bool once = false, until_complete = false;
+  auto* once_opt = app.add_flag("--once", once,
+                                "Wait --settle seconds for discovery and the transient-local data, "
+                                "print one snapshot and exit");
+  auto* until_opt =
+      app.add_flag("--until-complete", until_complete,
+                   "Wait until MissionState is done and every GD has a final or failed estimate "
+                   "from every algorithm seen (and the primary one), print the table and exit; "
+                   "prints progress to stderr every 2 s");
+  until_opt->excludes(once_opt);
+  app.add_option("--settle", opt.settle_s, "With --once: seconds to wait before the snapshot")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  app.add_option("--timeout", opt.timeout_s,
+                 "With --until-complete: give up after this many seconds (table printed, report "
+                 "written with \"complete\": false, exit status 2)")
+      ->check(CLI::Range(0.001, 1e7))
+      ->capture_default_str();
+  app.add_option("--json", opt.json_path,
+                 "Write the JSON report to FILE at exit (via FILE.tmp and a rename)")
+      ->type_name("FILE");
+  app.add_option("--primary", opt.primary,
+                 "Algorithm whose estimates fill the table and decide the exit status")
+      ->type_name("ALG")
+      ->capture_default_str()
+      ->check([](const std::string& a) -> std::string {
+        if (a.empty() || a.size() > 31) return "must be 1 to 31 characters (an IDL algorithm name)";
+        return {};
+      });
+  CLI11_PARSE(app, argc, argv);
+  if (once) opt.mode = db::Mode::kOnce;
+  if (until_complete) opt.mode = db::Mode::kUntilComplete;
+
+  uavloc::setup_logging(common.log_level, kKind);
+  return uavloc::run_main(kKind, [&] {
+    if (!opt.json_path.empty()) check_writable(opt.json_path);
+    const auto cfg = uavloc::config::load(common.config_path);
+    Dashboard dashboard(common, cfg, shutdown, opt);
+    return dashboard.run();
+  });
+}

@@ -1,0 +1,235 @@
+// uavloc-gateway-mavlink: the drone's autopilot (MAVLink) -> DronePose.
+//
+// Acts as a ground station on the link: sends its own HEARTBEAT at 1 Hz and asks the autopilot for
+// the streams it needs (SET_MESSAGE_INTERVAL), because real autopilots stream nothing useful until
+// asked. Poses are converted to ENU about the config's HOME and stamped with the autopilot's
+// measurement time mapped onto the station clock.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+#include "uavloc/mavlink/decoder.hpp"
+#include "uavloc/mavlink/pose_tracker.hpp"
+#include "uavloc/mavlink/udp.hpp"
+#include "uavloc/mavlink/url.hpp"
+#include "uavloc/runtime/service.hpp"
+
+namespace {
+
+using namespace uavloc;
+
+constexpr uint8_t kGcsSysid = 255;  // the conventional ground-station system id
+constexpr uint8_t kGcsCompid = MAV_COMP_ID_MISSIONPLANNER;
+
+struct Options {
+  CommonOptions common;
+  std::string url;
+  std::string drone;
+  int sysid = -1;
+  double heartbeat_timeout_s = 3.0;
+};
+
+class Gateway {
+ public:
+  Gateway(Service& svc, const Options& o, const config::Drone& drone)
+      : svc_(svc),
+        endpoint_(mav::parse_url(o.url.empty() ? drone.mavlink_url() : o.url)),
+        drone_id_(o.drone.empty() ? drone.id() : o.drone),
+        home_(geo::Geodetic{svc.config().home().lat_deg(), svc.config().home().lon_deg(),
+                            svc.config().home().alt_m()}),
+        heartbeat_timeout_s_(o.heartbeat_timeout_s),
+        tracker_(home_,
+                 mav::PoseTracker::Params{
+                     static_cast<uint8_t>(o.sysid >= 0 ? o.sysid : static_cast<int>(drone.sysid())),
+                     static_cast<int64_t>(o.heartbeat_timeout_s * 1e9)}),
+        poses_(svc.participant()) {
+    switch (endpoint_.transport) {
+      case mav::Transport::kUdpIn:
+        socket_.bind(endpoint_.host, endpoint_.port);
+        break;
+      case mav::Transport::kUdpOut:
+        socket_.bind("0.0.0.0", 0);
+        socket_.set_peer(endpoint_.host, endpoint_.port);
+        break;
+      default:
+        throw std::runtime_error("transport of " + endpoint_.str() +
+                                 " is not supported by this build yet; use udpin:// or udpout://");
+    }
+    spdlog::info("MAVLink link {} for drone '{}'", endpoint_.str(), drone_id_);
+  }
+
+  void run_io() {
+    uint8_t buf[2048];
+    auto next_heartbeat = std::chrono::steady_clock::now();
+    auto& c_bytes = svc_.health().counter("bytes");
+    auto& c_frames = svc_.health().counter("frames");
+    auto& c_crc = svc_.health().counter("crc_errors");
+    auto& c_drops = svc_.health().counter("drops");
+    auto& c_poses = svc_.health().counter("poses");
+    auto& c_other = svc_.health().counter("other_systems");
+    auto& c_lost = svc_.health().counter("link_losses");
+    auto& c_reboots = svc_.health().counter("autopilot_reboots");
+    while (!svc_.stopping()) {
+      const size_t n = socket_.recv(buf, sizeof buf, std::chrono::milliseconds(100),
+                                    endpoint_.transport == mav::Transport::kUdpIn);
+      const int64_t arrival = SystemClock::instance().now_ns();
+      if (n > 0) {
+        decoder_.feed(buf, n, [&](const mavlink_message_t& m) { on_frame(m, arrival); });
+      }
+      if (tracker_.update_link(arrival)) on_link_lost(arrival);
+      if (std::chrono::steady_clock::now() >= next_heartbeat) {
+        send_heartbeat();
+        next_heartbeat += std::chrono::seconds(1);
+      }
+      const auto& d = decoder_.stats();
+      c_bytes = d.bytes;
+      c_frames = d.frames;
+      c_crc = d.crc_errors;
+      c_drops = d.dropped;
+      c_poses = published_;
+      c_other = tracker_.stats().other_systems;
+      c_lost = tracker_.stats().link_losses;
+      c_reboots = tracker_.time_map().reboots();
+    }
+  }
+
+ private:
+  void on_frame(const mavlink_message_t& m, int64_t arrival) {
+    const auto before = tracker_.link();
+    auto pose = tracker_.on_message(m, arrival);
+    if (tracker_.link() == mav::Link::kOk && before != mav::Link::kOk) {
+      spdlog::info("autopilot sysid {} link {}", *tracker_.target(),
+                   before == mav::Link::kLost ? "regained" : "up");
+      svc_.health().set_state(uavloc_SERVICE_RUNNING);
+      request_streams();
+    }
+    if (m.msgid == MAVLINK_MSG_ID_HOME_POSITION && tracker_.autopilot_home() && !home_checked_) {
+      home_checked_ = true;
+      const Eigen::Vector3d d = home_.to_enu(*tracker_.autopilot_home());
+      if (d.head<2>().norm() > 1.0) {
+        spdlog::warn("autopilot HOME is {:.1f} m from the config's HOME; poses use the config's", d.head<2>().norm());
+      }
+    }
+    if (pose) publish(*pose);
+  }
+
+  void on_link_lost(int64_t now) {
+    spdlog::warn("autopilot link lost (no heartbeat for {:.1f} s)", heartbeat_timeout_s_);
+    svc_.health().set_state(uavloc_SERVICE_DEGRADED);
+    svc_.health().error("autopilot link lost");
+    if (last_) {
+      // A pose that says "from here on nothing is known": unusable, so no range is associated
+      // across the outage.
+      mav::Pose p = *last_;
+      p.stamp_ns = now;
+      p.link = mav::Link::kLost;
+      p.usable = false;
+      publish(p);
+    }
+  }
+
+  void publish(const mav::Pose& p) {
+    uavloc_DronePose s{};
+    dds::copy_str(s.drone_id, drone_id_);
+    s.stamp_ns = p.stamp_ns;
+    s.x_m = p.enu_m.x();
+    s.y_m = p.enu_m.y();
+    s.z_m = p.enu_m.z();
+    s.lat_deg = p.geodetic.lat_deg;
+    s.lon_deg = p.geodetic.lon_deg;
+    s.alt_amsl_m = p.geodetic.alt_m;
+    s.alt_rel_m = p.alt_rel_m;
+    s.vx_mps = p.vel_enu_mps.x();
+    s.vy_mps = p.vel_enu_mps.y();
+    s.vz_mps = p.vel_enu_mps.z();
+    s.fix_type = p.fix_type;
+    s.h_acc_m = p.h_acc_m;
+    s.v_acc_m = p.v_acc_m;
+    s.link = p.link == mav::Link::kOk ? uavloc_LINK_OK
+                                      : (p.link == mav::Link::kLost ? uavloc_LINK_LOST : uavloc_LINK_UNKNOWN);
+    s.usable = p.usable;
+    s.armed = p.armed;
+    s.seq = static_cast<uint32_t>(published_);
+    poses_.writer.write(s);
+    ++published_;
+    last_ = p;
+  }
+
+  void send(mavlink_message_t& m) {
+    uint8_t buf[MAVLINK_MAX_PACKET_LEN];
+    const uint16_t n = mavlink_msg_to_send_buffer(buf, &m);
+    socket_.send(buf, n);
+  }
+
+  void send_heartbeat() {
+    mavlink_message_t m;
+    mavlink_msg_heartbeat_pack_chan(kGcsSysid, kGcsCompid, MAVLINK_COMM_0, &m, MAV_TYPE_GCS,
+                                    MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
+    send(m);
+  }
+
+  void request_streams() {
+    struct Want {
+      uint32_t msgid;
+      float interval_us;
+    };
+    for (const Want w : {Want{MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 100000.f}, Want{MAVLINK_MSG_ID_GPS_RAW_INT, 100000.f},
+                         Want{MAVLINK_MSG_ID_HOME_POSITION, 1000000.f}, Want{MAVLINK_MSG_ID_SYSTEM_TIME, 1000000.f}}) {
+      mavlink_message_t m;
+      mavlink_msg_command_long_pack_chan(kGcsSysid, kGcsCompid, MAVLINK_COMM_0, &m, *tracker_.target(), 1,
+                                         MAV_CMD_SET_MESSAGE_INTERVAL, 0, static_cast<float>(w.msgid),
+                                         w.interval_us, 0, 0, 0, 0, 0);
+      send(m);
+    }
+  }
+
+  Service& svc_;
+  mav::Endpoint endpoint_;
+  std::string drone_id_;
+  net::UdpSocket socket_;
+  geo::EnuFrame home_;  // the config's HOME: the mission origin
+  double heartbeat_timeout_s_;
+  mav::FrameDecoder decoder_;
+  mav::PoseTracker tracker_;
+  dds::Publication<uavloc_DronePose> poses_;
+  uint64_t published_ = 0;
+  std::optional<mav::Pose> last_;
+  bool home_checked_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ShutdownSignal shutdown;
+  CLI::App app{
+      "uavloc-gateway-mavlink: bridges the drone's autopilot (MAVLink v1/v2) onto the DronePose topic.\n"
+      "Acts as a ground station: heartbeats at 1 Hz, requests GLOBAL_POSITION_INT/GPS_RAW_INT at 10 Hz."};
+  Options o;
+  add_common_options(app, o.common);
+  app.add_option("--url", o.url, "MAVLink link: udpin://ADDR:PORT or udpout://HOST:PORT (default: config drone.mavlink_url)");
+  app.add_option("--drone", o.drone, "Drone id in DronePose (default: the config's first drone)");
+  app.add_option("--sysid", o.sysid, "Autopilot system id to follow (default: config, 0 = first autopilot heard)")
+      ->check(CLI::Range(0, 255));
+  app.add_option("--heartbeat-timeout", o.heartbeat_timeout_s, "Seconds without heartbeat before the link is lost")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  setup_logging(o.common.log_level, "gateway-mavlink");
+  return run_main("gateway-mavlink", [&] {
+    const auto cfg = config::load(o.common.config_path);
+    Service svc("gateway-mavlink", o.common, cfg, shutdown);
+    Gateway gw(svc, o, cfg.drone(0));
+    std::thread io([&] {
+      try {
+        gw.run_io();
+      } catch (const std::exception& e) {
+        spdlog::critical("MAVLink I/O: {}", e.what());
+        svc.stop();
+      }
+    });
+    const int rc = svc.run();
+    io.join();
+    return rc;
+  });
+}

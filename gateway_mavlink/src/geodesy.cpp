@@ -1,0 +1,1 @@
+#include "uavloc/mavlink/geodesy.hpp"

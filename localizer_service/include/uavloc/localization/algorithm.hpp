@@ -1,0 +1,63 @@
+#pragma once
+// Localization algorithms: pure functions (measurements of one GD, params) -> estimate, or "not
+// localized, because ...". They keep no state, read no clock and are safe to call from any thread.
+// Each one is registered by name in algorithms() so the service selects them with --algorithm.
+#include <Eigen/Core>
+
+#include <limits>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "uavloc/localization/types.hpp"
+
+namespace uavloc::localization {
+
+// Inputs shared by the algorithms; each uses the fields it needs.
+struct AlgorithmParams {
+  double gd_height_m = 1;              // z of the GD's antenna (known, from the station config)
+  double min_ground_distance_m = 5;    // d_min: measurements with ground distance below are dropped
+  double eps_s_m = 0.10;               // instrumental (UWB) accuracy: floors the fitted sigma
+  // Degenerate geometry: the waypoints' ground projections are (nearly) collinear when their RMS
+  // spread across their principal axis is below min_spread_m, or below min_spread_ratio times the
+  // spread along it. A GD heard from one vertical scan is then mirror-ambiguous.
+  double min_spread_m = 1.0;
+  double min_spread_ratio = 1e-3;
+  int max_iterations = 50;             // Gauss-Newton
+  double tolerance_m = 1e-9;           // Gauss-Newton stops when a step is shorter than this
+};
+
+struct Estimate {
+  Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d cov_m2 = Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double bound_m = std::numeric_limits<double>::quiet_NaN();  // algorithm-specific error bound
+  size_t measurements_used = 0;
+  double rms_residual_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct NotLocalized {
+  std::string reason;            // human readable, starts with the cause, fits 127 characters
+  size_t measurements_usable = 0;
+};
+
+using Result = std::variant<Estimate, NotLocalized>;
+
+inline bool localized(const Result& r) { return std::holds_alternative<Estimate>(r); }
+
+using AlgorithmFn = Result (*)(std::span<const Measurement> measurements,
+                               const AlgorithmParams& params);
+
+struct AlgorithmInfo {
+  std::string_view name;     // as given to --algorithm and published in PositionEstimate.algorithm
+  std::string_view summary;  // one line for --help
+  AlgorithmFn fn;
+};
+
+// Every registered algorithm, in a stable order.
+std::span<const AlgorithmInfo> algorithms();
+
+// nullptr when no algorithm has that name.
+const AlgorithmInfo* find_algorithm(std::string_view name);
+
+}  // namespace uavloc::localization

@@ -1,0 +1,100 @@
+#pragma once
+// The localizer's core, without DDS: association, per-GD measurement state and the estimate
+// status of every configured GD, driven by an injected Clock. The service feeds it samples and
+// publishes what poll() returns.
+//
+// States of one (GD, algorithm) estimate:
+//   before the mission is done: INSUFFICIENT (reason) while not localizable, PROVISIONAL once it
+//   is; recomputed when the GD has new measurements, at most every provisional_period_s.
+//   mission done (set_mission_done(true)) + final_grace_s (for late ranges): every configured GD
+//   gets FINAL (localized) or FAILED (reason); a GD with new measurements after that is
+//   recomputed (same rate limit) and republished FINAL/FAILED.
+//   set_mission_done(false) (a new flight) returns every GD to the provisional states at the
+//   next poll().
+// Every configured GD is announced by the first poll() (INSUFFICIENT "no measurements" when it
+// has none), so a monitor sees every GD from the start.
+// Thread-safety: none; use from one thread (the service loop).
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "uavloc/localization/algorithm.hpp"
+#include "uavloc/localization/associator.hpp"
+#include "uavloc/runtime/clock.hpp"
+
+namespace uavloc::localization {
+
+enum class Status { kInsufficient, kProvisional, kFinal, kFailed };
+std::string_view to_string(Status s);  // "INSUFFICIENT", "PROVISIONAL", "FINAL", "FAILED"
+
+struct GroundDeviceInfo {
+  std::string id;
+  double height_m = 1;  // antenna z (config::gd_height_m)
+};
+
+struct LocalizerParams {
+  AssociatorParams association;
+  AlgorithmParams algorithm;  // gd_height_m is replaced by each GD's height
+  double provisional_period_s = 1;
+  double final_grace_s = 1;
+  std::vector<std::string> algorithms{"lsq"};
+};
+
+// One estimate to publish.
+struct EstimateUpdate {
+  std::string gd_id;
+  std::string algorithm;
+  int64_t stamp_ns = 0;  // Clock time of the computation
+  Status status = Status::kInsufficient;
+  double z_m = 0;        // the GD's configured height
+  Result result;         // Estimate when status is PROVISIONAL/FINAL, NotLocalized otherwise
+};
+
+class Localizer {
+ public:
+  // Throws std::invalid_argument for an unknown algorithm name, no algorithm, no GD or a duplicate
+  // GD id. The clock must outlive the localizer.
+  Localizer(std::vector<GroundDeviceInfo> gds, LocalizerParams params, const Clock& clock);
+
+  void add_pose(const std::string& drone_id, const Pose& pose);
+  void add_range(const Range& range);
+  void set_mission_done(bool done);
+
+  // Expires pending ranges and returns the estimates due now. Call often (e.g. every 100 ms and
+  // after each batch of samples); it does the rate limiting itself.
+  std::vector<EstimateUpdate> poll();
+
+  const AssociatorStats& association() const { return associator_.stats(); }
+  size_t pending_ranges() const { return associator_.pending(); }
+  // Empty for an unknown GD.
+  std::span<const Measurement> measurements(std::string_view gd_id) const;
+  bool mission_done() const { return mission_done_; }
+  // Whether the final estimates have been issued (mission done and the grace period over).
+  bool finalized() const { return finalized_; }
+
+ private:
+  struct Gd {
+    GroundDeviceInfo info;
+    std::vector<Measurement> measurements;
+    bool dirty = false;      // measurements added since the last computation
+    bool announced = false;  // at least one update issued
+    std::optional<int64_t> last_computed_ns;
+  };
+
+  void add(Measurement m);
+  void compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const;
+
+  LocalizerParams params_;
+  const Clock& clock_;
+  Associator associator_;
+  std::vector<const AlgorithmInfo*> algorithms_;
+  std::map<std::string, Gd, std::less<>> gds_;
+  bool mission_done_ = false;
+  int64_t final_due_ns_ = 0;
+  bool finalized_ = false;
+};
+
+}  // namespace uavloc::localization

@@ -1,0 +1,237 @@
+// uavloc-localizer: the DDS shell around uavloc_localization.
+//
+// Subscribes DronePose, RangeSample and MissionState (never GroundTruth), publishes one
+// PositionEstimate per (GD, algorithm). The readers inherit the topics' deep transient-local
+// history, so a localizer started late receives the whole flight and reaches the same estimates.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "uavloc/localization/localizer.hpp"
+#include "uavloc/runtime/service.hpp"
+
+namespace {
+
+namespace loc = uavloc::localization;
+constexpr const char* kKind = "localizer";
+
+struct Options {
+  std::vector<std::string> algorithms{"lsq"};
+  double range_latency_ms = 0;
+  double pending_timeout_s = 5;
+};
+
+loc::Pose to_pose(const uavloc_DronePose& d) {
+  loc::Pose p;
+  p.stamp_ns = d.stamp_ns;
+  p.enu_m = {d.x_m, d.y_m, d.z_m};
+  // The gateway clears `usable` without a fix; a lost link makes the position stale as well.
+  p.usable = d.usable && d.link != uavloc_LINK_LOST && p.enu_m.allFinite();
+  return p;
+}
+
+loc::Range to_range(const uavloc_RangeSample& r) {
+  return loc::Range{r.drone_id, r.gd_id, r.stamp_ns, r.slant_m, r.quality};
+}
+
+uavloc_EstimateStatus to_dds(loc::Status s) {
+  switch (s) {
+    case loc::Status::kInsufficient: return uavloc_STATUS_INSUFFICIENT;
+    case loc::Status::kProvisional: return uavloc_STATUS_PROVISIONAL;
+    case loc::Status::kFinal: return uavloc_STATUS_FINAL;
+    case loc::Status::kFailed: return uavloc_STATUS_FAILED;
+  }
+  return uavloc_STATUS_FAILED;
+}
+
+uavloc_PositionEstimate to_dds(const loc::EstimateUpdate& u) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  uavloc_PositionEstimate e{};
+  uavloc::dds::copy_str(e.gd_id, u.gd_id);
+  uavloc::dds::copy_str(e.algorithm, u.algorithm);
+  e.stamp_ns = u.stamp_ns;
+  e.z_m = u.z_m;
+  e.status = to_dds(u.status);
+  if (const auto* est = std::get_if<loc::Estimate>(&u.result)) {
+    e.x_m = est->xy_m.x();
+    e.y_m = est->xy_m.y();
+    e.cov_xx = est->cov_m2(0, 0);
+    e.cov_xy = est->cov_m2(0, 1);
+    e.cov_yy = est->cov_m2(1, 1);
+    e.bound_m = est->bound_m;
+    e.measurements = static_cast<uint32_t>(est->measurements_used);
+  } else {
+    const auto& nl = std::get<loc::NotLocalized>(u.result);
+    e.x_m = e.y_m = e.cov_xx = e.cov_xy = e.cov_yy = e.bound_m = nan;
+    e.measurements = static_cast<uint32_t>(nl.measurements_usable);
+    uavloc::dds::copy_str(e.reason, nl.reason);
+  }
+  return e;
+}
+
+std::string algorithm_help() {
+  std::string s = "Algorithms to run, comma separated or repeated; each publishes its own estimates:";
+  for (const auto& a : loc::algorithms()) s += "\n  " + std::string(a.name) + ": " + std::string(a.summary);
+  return s;
+}
+
+loc::LocalizerParams params_of(const uavloc::config::StationConfig& cfg, const Options& opt) {
+  const auto& l = cfg.localizer();
+  loc::LocalizerParams p;
+  p.association.latency_s = opt.range_latency_ms * 1e-3;
+  p.association.max_pose_gap_s = l.max_pose_gap_s();
+  p.association.pose_buffer_s = l.pose_buffer_s();
+  p.association.pending_timeout_s = opt.pending_timeout_s;
+  p.algorithm.min_ground_distance_m = l.min_ground_distance_m();
+  p.algorithm.eps_s_m = cfg.error_model().eps_s_m();
+  p.provisional_period_s = l.provisional_period_s();
+  p.final_grace_s = l.final_grace_s();
+  p.algorithms = opt.algorithms;
+  return p;
+}
+
+int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::ShutdownSignal& shutdown) {
+  uavloc::setup_logging(common.log_level, kKind);
+  const auto cfg = uavloc::config::load(common.config_path);
+
+  std::vector<loc::GroundDeviceInfo> gds;
+  for (const auto& g : cfg.gd()) gds.push_back({g.id(), uavloc::config::gd_height_m(cfg, g)});
+  const loc::LocalizerParams params = params_of(cfg, opt);
+  loc::Localizer localizer(gds, params, uavloc::SystemClock::instance());
+
+  uavloc::Service svc(kKind, common, cfg, shutdown);
+  namespace dds = uavloc::dds;
+  dds::Subscription<uavloc_DronePose> poses(svc.participant());
+  dds::Subscription<uavloc_RangeSample> ranges(svc.participant());
+  dds::Subscription<uavloc_MissionState> missions(svc.participant());
+  dds::Publication<uavloc_PositionEstimate> estimates(svc.participant());
+  const dds::ReadCondition pose_rc(poses.reader.handle());
+  const dds::ReadCondition range_rc(ranges.reader.handle());
+  const dds::ReadCondition mission_rc(missions.reader.handle());
+
+  auto& health = svc.health();
+  auto& c_poses = health.counter("poses");
+  auto& c_ranges = health.counter("ranges");
+  auto& c_measurements = health.counter("measurements");
+  auto& c_pending = health.counter("pending_ranges");
+  auto& c_published = health.counter("estimates_published");
+  std::vector<std::atomic<uint64_t>*> c_rejected;
+  for (size_t i = 0; i < loc::kRejectReasonCount; ++i)
+    c_rejected.push_back(&health.counter(
+        "rejected_" + std::string(loc::to_string(static_cast<loc::RejectReason>(i)))));
+
+  auto publish = [&] {
+    for (const auto& u : localizer.poll()) {
+      estimates.writer.write(to_dds(u));
+      ++c_published;
+      if (u.status == loc::Status::kFinal) {
+        const auto& e = std::get<loc::Estimate>(u.result);
+        spdlog::info("FINAL {} {}: x={:.2f} y={:.2f} z={:.2f} m, bound {:.2f} m, {} measurements",
+                     u.gd_id, u.algorithm, e.xy_m.x(), e.xy_m.y(), u.z_m, e.bound_m,
+                     e.measurements_used);
+      } else if (u.status == loc::Status::kFailed) {
+        spdlog::info("FAILED {} {}: {}", u.gd_id, u.algorithm,
+                     std::get<loc::NotLocalized>(u.result).reason);
+      }
+    }
+    const auto& st = localizer.association();
+    c_poses = st.poses;
+    c_ranges = st.ranges;
+    c_measurements = st.measurements;
+    c_pending = localizer.pending_ranges();
+    for (size_t i = 0; i < loc::kRejectReasonCount; ++i) *c_rejected[i] = st.rejected[i];
+  };
+
+  svc.on_readable(pose_rc.handle(), [&] {
+    poses.reader.take(
+        [&](const dds::Sample<uavloc_DronePose>& s) {
+          if (s.info.valid_data) localizer.add_pose(s.data.drone_id, to_pose(s.data));
+        },
+        pose_rc.handle());
+    publish();
+  });
+  svc.on_readable(range_rc.handle(), [&] {
+    ranges.reader.take(
+        [&](const dds::Sample<uavloc_RangeSample>& s) {
+          if (s.info.valid_data) localizer.add_range(to_range(s.data));
+        },
+        range_rc.handle());
+    publish();
+  });
+  bool warned_mission = false;
+  svc.on_readable(mission_rc.handle(), [&] {
+    missions.reader.take(
+        [&](const dds::Sample<uavloc_MissionState>& s) {
+          if (!s.info.valid_data) return;
+          if (cfg.mission().mission_id() != s.data.mission_id) {
+            if (!warned_mission)
+              spdlog::warn("ignoring MissionState of mission '{}' (the config's is '{}')",
+                           s.data.mission_id, cfg.mission().mission_id());
+            warned_mission = true;
+            return;
+          }
+          const bool done = s.data.phase == uavloc_PHASE_DONE;
+          if (done != localizer.mission_done()) {
+            if (done) {
+              spdlog::info("mission '{}' done: final estimates in {:.1f} s", s.data.mission_id,
+                           params.final_grace_s);
+            } else {
+              spdlog::info("mission '{}' {}: provisional estimates", s.data.mission_id,
+                           s.data.phase == uavloc_PHASE_FLYING ? "flying" : "planned");
+            }
+          }
+          localizer.set_mission_done(done);
+        },
+        mission_rc.handle());
+    publish();
+  });
+  svc.every(std::chrono::milliseconds(100), publish);
+
+  std::string names;
+  for (const auto& a : params.algorithms) names += (names.empty() ? "" : ",") + a;
+  spdlog::info("localizing {} GDs with {} (d_min {:.1f} m, max pose gap {:.2f} s, range latency "
+               "{:.1f} ms)",
+               gds.size(), names, params.algorithm.min_ground_distance_m,
+               params.association.max_pose_gap_s, opt.range_latency_ms);
+  return svc.run();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  uavloc::ShutdownSignal shutdown;  // first: blocks SIGINT/SIGTERM in every thread
+  CLI::App app{
+      "uavloc-localizer: localizes the ground devices (GDs) of the station config from the drone's "
+      "UWB ranges.\n"
+      "Pairs every RangeSample with the DronePose interpolated at its time (never extrapolated), "
+      "keeps all measurements per GD and publishes PositionEstimate (key gd_id + algorithm): "
+      "INSUFFICIENT/PROVISIONAL while flying, FINAL/FAILED for every configured GD once "
+      "MissionState says the mission is done (after localizer.final_grace_s). "
+      "Never reads GroundTruth."};
+  uavloc::CommonOptions common;
+  uavloc::add_common_options(app, common);
+  Options opt;
+  std::vector<std::string> names;
+  for (const auto& a : loc::algorithms()) names.emplace_back(a.name);
+  app.add_option("--algorithm", opt.algorithms, algorithm_help())
+      ->delimiter(',')
+      ->check(CLI::IsMember(names))
+      ->capture_default_str();
+  app.add_option("--range-latency-ms", opt.range_latency_ms,
+                 "Extra latency subtracted from RangeSample stamps before the pose lookup (the "
+                 "gateway already subtracts drone.uwb_latency_ms)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--pending-timeout-s", opt.pending_timeout_s,
+                 "How long a range newer than the drone's newest pose waits for a pose before it "
+                 "is rejected (rejected_no_pose)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  return uavloc::run_main(kKind, [&] { return run(common, opt, shutdown); });
+}

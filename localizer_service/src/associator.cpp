@@ -1,0 +1,157 @@
+#include "uavloc/localization/associator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace uavloc::localization {
+
+double ground_distance_m(double slant_m, double waypoint_z_m, double gd_z_m) {
+  const double dz = waypoint_z_m - gd_z_m;
+  return std::sqrt(std::max(0.0, slant_m * slant_m - dz * dz));
+}
+
+std::string_view to_string(RejectReason r) {
+  switch (r) {
+    case RejectReason::kBadSlant: return "bad_slant";
+    case RejectReason::kUnknownGd: return "unknown_gd";
+    case RejectReason::kTooOld: return "too_old";
+    case RejectReason::kPoseGap: return "pose_gap";
+    case RejectReason::kUnusablePose: return "unusable_pose";
+    case RejectReason::kNoPose: return "no_pose";
+  }
+  return "unknown";
+}
+
+uint64_t AssociatorStats::rejected_total() const {
+  return std::accumulate(rejected.begin(), rejected.end(), uint64_t{0});
+}
+
+Associator::Associator(AssociatorParams params, std::map<std::string, double> gd_heights_m,
+                       const Clock& clock)
+    : params_(params), gd_heights_m_(std::move(gd_heights_m)), clock_(clock) {}
+
+size_t Associator::pending() const {
+  size_t n = 0;
+  for (const auto& [id, d] : drones_) n += d.pending.size();
+  return n;
+}
+
+std::vector<Measurement> Associator::add_pose(const std::string& drone_id, const Pose& pose) {
+  ++stats_.poses;
+  Drone& d = drones_[drone_id];
+  auto& ps = d.poses;
+  if (ps.empty() || pose.stamp_ns > ps.back().stamp_ns) {
+    ps.push_back(pose);
+  } else {
+    // Out of order (or a repeated stamp): keep the buffer sorted, the latest copy of a stamp wins.
+    auto it = std::lower_bound(ps.begin(), ps.end(), pose.stamp_ns,
+                               [](const Pose& p, int64_t t) { return p.stamp_ns < t; });
+    if (it != ps.end() && it->stamp_ns == pose.stamp_ns) {
+      *it = pose;
+    } else {
+      ps.insert(it, pose);
+    }
+  }
+  prune(d);
+
+  std::vector<Measurement> out;
+  const int64_t newest = ps.back().stamp_ns;
+  for (auto it = d.pending.begin(); it != d.pending.end() && it->first <= newest;) {
+    RangeOutcome o = resolve(d, it->second.range, it->second.t_ns);
+    if (o.measurement) out.push_back(std::move(*o.measurement));
+    it = d.pending.erase(it);
+  }
+  return out;
+}
+
+RangeOutcome Associator::add_range(const Range& range) {
+  ++stats_.ranges;
+  RangeOutcome o;
+  if (!std::isfinite(range.slant_m) || range.slant_m <= 0) {
+    reject(*(o.rejected = RejectReason::kBadSlant));
+    return o;
+  }
+  if (!gd_heights_m_.count(range.gd_id)) {
+    reject(*(o.rejected = RejectReason::kUnknownGd));
+    return o;
+  }
+  const int64_t t_ns = range.stamp_ns - s_to_ns(params_.latency_s);
+  Drone& d = drones_[range.drone_id];
+  if (!d.poses.empty() && d.poses.back().stamp_ns >= t_ns) return resolve(d, range, t_ns);
+
+  d.pending.emplace(t_ns, Pending{range, t_ns, clock_.now_ns()});
+  if (d.pending.size() > params_.max_pending) {
+    // The drone's poses are not coming; drop the oldest wait rather than grow without bound.
+    const bool evicted_self = d.pending.begin()->second.t_ns == t_ns && d.pending.count(t_ns) == 1;
+    d.pending.erase(d.pending.begin());
+    reject(RejectReason::kNoPose);
+    if (evicted_self) o.rejected = RejectReason::kNoPose;
+  }
+  return o;
+}
+
+RangeOutcome Associator::resolve(const Drone& d, const Range& r, int64_t t_ns) {
+  RangeOutcome o;
+  const auto& ps = d.poses;
+  if (t_ns < ps.front().stamp_ns) {
+    reject(*(o.rejected = RejectReason::kTooOld));
+    return o;
+  }
+  // First pose at or after t; exists because the caller checked ps.back().stamp_ns >= t.
+  auto hi = std::lower_bound(ps.begin(), ps.end(), t_ns,
+                             [](const Pose& p, int64_t t) { return p.stamp_ns < t; });
+  const Pose& p1 = *hi;
+  const Pose& p0 = p1.stamp_ns == t_ns ? p1 : *std::prev(hi);
+  if (ns_to_s(p1.stamp_ns - p0.stamp_ns) > params_.max_pose_gap_s) {
+    reject(*(o.rejected = RejectReason::kPoseGap));
+    return o;
+  }
+  if (!p0.usable || !p1.usable) {
+    reject(*(o.rejected = RejectReason::kUnusablePose));
+    return o;
+  }
+  Eigen::Vector3d w = p1.enu_m;
+  if (p1.stamp_ns != p0.stamp_ns) {
+    const double a = static_cast<double>(t_ns - p0.stamp_ns) /
+                     static_cast<double>(p1.stamp_ns - p0.stamp_ns);
+    w = p0.enu_m + a * (p1.enu_m - p0.enu_m);
+  }
+  Measurement m;
+  m.gd_id = r.gd_id;
+  m.drone_id = r.drone_id;
+  m.stamp_ns = r.stamp_ns;
+  m.waypoint_m = w;
+  m.slant_m = r.slant_m;
+  m.ground_m = ground_distance_m(r.slant_m, w.z(), gd_heights_m_.at(r.gd_id));
+  ++stats_.measurements;
+  o.measurement = std::move(m);
+  return o;
+}
+
+void Associator::prune(Drone& d) const {
+  auto& ps = d.poses;
+  const int64_t cutoff = ps.back().stamp_ns - s_to_ns(params_.pose_buffer_s);
+  // Keep the last pose at or before the cutoff: it brackets ranges at the window's start.
+  while (ps.size() >= 2 && ps[1].stamp_ns <= cutoff) ps.pop_front();
+}
+
+size_t Associator::expire() {
+  const int64_t now = clock_.now_ns();
+  const int64_t timeout_ns = s_to_ns(params_.pending_timeout_s);
+  size_t n = 0;
+  for (auto& [id, d] : drones_) {
+    for (auto it = d.pending.begin(); it != d.pending.end();) {
+      if (now - it->second.arrival_ns > timeout_ns) {
+        reject(RejectReason::kNoPose);
+        it = d.pending.erase(it);
+        ++n;
+      } else {
+        ++it;
+      }
+    }
+  }
+  return n;
+}
+
+}  // namespace uavloc::localization

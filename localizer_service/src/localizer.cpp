@@ -1,0 +1,127 @@
+#include "uavloc/localization/localizer.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace uavloc::localization {
+namespace {
+
+std::map<std::string, double> heights_of(const std::vector<GroundDeviceInfo>& gds) {
+  std::map<std::string, double> h;
+  for (const auto& g : gds) {
+    if (!h.emplace(g.id, g.height_m).second)
+      throw std::invalid_argument("duplicate ground device id '" + g.id + "'");
+  }
+  return h;
+}
+
+}  // namespace
+
+std::string_view to_string(Status s) {
+  switch (s) {
+    case Status::kInsufficient: return "INSUFFICIENT";
+    case Status::kProvisional: return "PROVISIONAL";
+    case Status::kFinal: return "FINAL";
+    case Status::kFailed: return "FAILED";
+  }
+  return "UNKNOWN";
+}
+
+Localizer::Localizer(std::vector<GroundDeviceInfo> gds, LocalizerParams params, const Clock& clock)
+    : params_(std::move(params)),
+      clock_(clock),
+      associator_(params_.association, heights_of(gds), clock) {
+  if (gds.empty()) throw std::invalid_argument("no ground devices configured");
+  if (params_.algorithms.empty()) throw std::invalid_argument("no algorithm selected");
+  for (const auto& name : params_.algorithms) {
+    const AlgorithmInfo* a = find_algorithm(name);
+    if (!a) throw std::invalid_argument("unknown algorithm '" + name + "'");
+    if (std::find(algorithms_.begin(), algorithms_.end(), a) == algorithms_.end())
+      algorithms_.push_back(a);  // named twice: run once
+  }
+  for (auto& g : gds) {
+    Gd gd;
+    gd.info = g;
+    gds_.emplace(g.id, std::move(gd));
+  }
+}
+
+void Localizer::add(Measurement m) {
+  auto it = gds_.find(m.gd_id);
+  if (it == gds_.end()) return;  // the associator rejects unknown GDs already
+  it->second.measurements.push_back(std::move(m));
+  it->second.dirty = true;
+}
+
+void Localizer::add_pose(const std::string& drone_id, const Pose& pose) {
+  for (Measurement& m : associator_.add_pose(drone_id, pose)) add(std::move(m));
+}
+
+void Localizer::add_range(const Range& range) {
+  RangeOutcome o = associator_.add_range(range);
+  if (o.measurement) add(std::move(*o.measurement));
+}
+
+void Localizer::set_mission_done(bool done) {
+  if (done == mission_done_) return;
+  mission_done_ = done;
+  finalized_ = false;
+  if (done) {
+    final_due_ns_ = clock_.now_ns() + s_to_ns(params_.final_grace_s);
+  } else {
+    // A new flight: back to provisional estimates, recomputed at the next poll.
+    for (auto& [id, gd] : gds_) {
+      gd.last_computed_ns.reset();
+      gd.dirty = true;
+    }
+  }
+}
+
+std::span<const Measurement> Localizer::measurements(std::string_view gd_id) const {
+  auto it = gds_.find(gd_id);
+  if (it == gds_.end()) return {};
+  return it->second.measurements;
+}
+
+void Localizer::compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const {
+  AlgorithmParams ap = params_.algorithm;
+  ap.gd_height_m = gd.info.height_m;
+  for (const AlgorithmInfo* a : algorithms_) {
+    EstimateUpdate u;
+    u.gd_id = gd.info.id;
+    u.algorithm = std::string(a->name);
+    u.stamp_ns = now_ns;
+    u.z_m = gd.info.height_m;
+    if (gd.measurements.empty()) {
+      u.result = NotLocalized{"no measurements", 0};
+    } else {
+      u.result = a->fn(gd.measurements, ap);
+    }
+    const bool ok = localized(u.result);
+    u.status = finalized_ ? (ok ? Status::kFinal : Status::kFailed)
+                          : (ok ? Status::kProvisional : Status::kInsufficient);
+    out.push_back(std::move(u));
+  }
+  gd.dirty = false;
+  gd.announced = true;
+  gd.last_computed_ns = now_ns;
+}
+
+std::vector<EstimateUpdate> Localizer::poll() {
+  associator_.expire();
+  const int64_t now = clock_.now_ns();
+  std::vector<EstimateUpdate> out;
+  if (mission_done_ && !finalized_ && now >= final_due_ns_) {
+    finalized_ = true;
+    for (auto& [id, gd] : gds_) compute(gd, now, out);
+    return out;
+  }
+  const int64_t period_ns = s_to_ns(params_.provisional_period_s);
+  for (auto& [id, gd] : gds_) {
+    const bool due = !gd.last_computed_ns || now - *gd.last_computed_ns >= period_ns;
+    if (!gd.announced || (gd.dirty && due)) compute(gd, now, out);
+  }
+  return out;
+}
+
+}  // namespace uavloc::localization

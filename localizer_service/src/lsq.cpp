@@ -1,0 +1,166 @@
+#include "uavloc/localization/lsq.hpp"
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace uavloc::localization {
+namespace {
+
+// Chi-square quantile, 2 degrees of freedom, 95 %: P(|e|_Sigma^2 <= 5.991) = 0.95.
+constexpr double kChi2_2dof_95 = 5.991;
+
+template <class... A>
+std::string format(const char* fmt, A... args) {
+  char buf[128];  // PositionEstimate.reason is a string<127>
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
+struct Residuals {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;  // d r / d (x, y)
+};
+
+double cost(const std::vector<const Measurement*>& ms, const Eigen::Vector3d& p) {
+  double c = 0;
+  for (const Measurement* m : ms) {
+    const double r = (m->waypoint_m - p).norm() - m->slant_m;
+    c += r * r;
+  }
+  return c;
+}
+
+Residuals residuals(const std::vector<const Measurement*>& ms, const Eigen::Vector3d& p) {
+  const auto n = static_cast<Eigen::Index>(ms.size());
+  Residuals out{Eigen::VectorXd(n), Eigen::MatrixXd(n, 2)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d diff = p - ms[static_cast<size_t>(i)]->waypoint_m;
+    const double rho = std::max(diff.norm(), 1e-9);
+    out.r(i) = rho - ms[static_cast<size_t>(i)]->slant_m;
+    out.J(i, 0) = diff.x() / rho;
+    out.J(i, 1) = diff.y() / rho;
+  }
+  return out;
+}
+
+}  // namespace
+
+Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& params) {
+  std::vector<const Measurement*> ms;
+  size_t too_near = 0;
+  for (const Measurement& m : measurements) {
+    if (!m.waypoint_m.allFinite() || !std::isfinite(m.slant_m) || m.slant_m <= 0 ||
+        !std::isfinite(m.ground_m))
+      continue;
+    if (m.ground_m < params.min_ground_distance_m) {
+      ++too_near;
+      continue;
+    }
+    ms.push_back(&m);
+  }
+  const size_t n = ms.size();
+  if (n < 3) {
+    return NotLocalized{format("insufficient: %zu usable measurements, need 3 (%zu nearer than "
+                               "d_min %.1f m excluded)",
+                               n, too_near, params.min_ground_distance_m),
+                        n};
+  }
+
+  // Linearised circle equations on the GD's plane, centred on the waypoints' mean projection c:
+  // |x - p_i|^2 = d_i^2 minus their mean gives 2 (p_i - c) . u = |p_i - c|^2 - mean|p - c|^2
+  // - (d_i^2 - mean d^2), with x = c + u.
+  const auto rows = static_cast<Eigen::Index>(n);
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Measurement* m : ms) centre += m->waypoint_m.head<2>();
+  centre /= static_cast<double>(n);
+  Eigen::MatrixXd C(rows, 2);
+  Eigen::VectorXd cc(rows), dd(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Measurement& m = *ms[static_cast<size_t>(i)];
+    C.row(i) = (m.waypoint_m.head<2>() - centre).transpose();
+    cc(i) = C.row(i).squaredNorm();
+    dd(i) = m.ground_m * m.ground_m;
+  }
+  const Eigen::VectorXd b = (cc.array() - cc.mean()).matrix() - (dd.array() - dd.mean()).matrix();
+  const Eigen::MatrixXd A = 2.0 * C;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::Vector2d sv = svd.singularValues() / 2.0;  // singular values of C
+  const double spread_major_m = sv(0) / std::sqrt(static_cast<double>(n));
+  const double spread_minor_m = sv(1) / std::sqrt(static_cast<double>(n));
+  if (!(spread_minor_m >= params.min_spread_m) ||
+      !(spread_minor_m >= params.min_spread_ratio * spread_major_m)) {
+    return NotLocalized{format("degenerate geometry: waypoints nearly collinear (cross-track spread "
+                               "%.2f m, along %.1f m; e.g. one scan only)",
+                               spread_minor_m, spread_major_m),
+                        n};
+  }
+  const Eigen::Vector2d u = svd.solve(b);
+
+  // Gauss-Newton on the slant residuals, halving the step until the cost does not increase.
+  double max_slant_m = 0;
+  for (const Measurement* m : ms) max_slant_m = std::max(max_slant_m, m->slant_m);
+  Eigen::Vector3d p(centre.x() + u.x(), centre.y() + u.y(), params.gd_height_m);
+  bool converged = false;
+  int it = 0;
+  for (; it < params.max_iterations && !converged; ++it) {
+    const Residuals res = residuals(ms, p);
+    const Eigen::Matrix2d JtJ = res.J.transpose() * res.J;
+    const Eigen::Vector2d g = res.J.transpose() * res.r;
+    const Eigen::Vector2d step = JtJ.ldlt().solve(-g);
+    if (!step.allFinite()) break;
+    const double c0 = res.r.squaredNorm();
+    double alpha = 1;
+    Eigen::Vector3d next = p;
+    bool decreased = false;
+    for (int k = 0; k < 30; ++k, alpha /= 2) {
+      next.head<2>() = p.head<2>() + alpha * step;
+      if (cost(ms, next) <= c0) {
+        decreased = true;
+        break;
+      }
+    }
+    if (!decreased) {
+      converged = true;  // no step improves the cost: p is the minimum to rounding
+      break;
+    }
+    converged = (alpha * step).norm() < params.tolerance_m;
+    p = next;
+  }
+  if (!p.allFinite()) return NotLocalized{"diverged: Gauss-Newton produced a non-finite position", n};
+  if (!converged) {
+    return NotLocalized{format("diverged: Gauss-Newton did not converge in %d iterations",
+                               params.max_iterations),
+                        n};
+  }
+  const double from_centre_m = (p.head<2>() - centre).norm();
+  if (from_centre_m > 2 * max_slant_m + spread_major_m) {
+    return NotLocalized{format("diverged: solution %.0f m from the waypoints, farther than any range",
+                               from_centre_m),
+                        n};
+  }
+
+  const Residuals res = residuals(ms, p);
+  const double rss = res.r.squaredNorm();
+  const double sigma_floor = params.eps_s_m / 2;
+  const double sigma2 = n > 2 ? std::max(rss / static_cast<double>(n - 2), sigma_floor * sigma_floor)
+                              : sigma_floor * sigma_floor;
+  const Eigen::Matrix2d JtJ = res.J.transpose() * res.J;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> jtj_eig(JtJ);
+  if (!(jtj_eig.eigenvalues()(0) > 1e-12 * std::max(1.0, jtj_eig.eigenvalues()(1)))) {
+    return NotLocalized{"degenerate geometry: singular normal equations at the solution", n};
+  }
+  Estimate e;
+  e.xy_m = p.head<2>();
+  e.cov_m2 = sigma2 * JtJ.inverse();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> cov_eig(e.cov_m2);
+  e.bound_m = std::sqrt(kChi2_2dof_95 * std::max(0.0, cov_eig.eigenvalues()(1)));
+  e.measurements_used = n;
+  e.rms_residual_m = std::sqrt(rss / static_cast<double>(n));
+  return e;
+}
+
+}  // namespace uavloc::localization

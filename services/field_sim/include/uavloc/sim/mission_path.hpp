@@ -1,0 +1,38 @@
+#pragma once
+// The paper's static path: vertical scans (along y) joined by horizontal legs over the deployment
+// area, starting and ending at HOME, flown at altitude h0 + h: takeoff climb at HOME, the scans,
+// return to HOME, descent. Pure geometry; sampled by path length.
+#include <Eigen/Core>
+#include <vector>
+
+namespace uavloc::sim {
+
+struct PathParams {
+  double x_min_m = -20, x_max_m = 80, y_min_m = -50, y_max_m = 50;
+  double scan_spacing_m = 10;
+  double altitude_m = 20;   // h, above the GD antennas
+  double gd_height_m = 1;   // h0
+  Eigen::Vector2d home_xy = Eigen::Vector2d::Zero();
+};
+
+class MissionPath {
+ public:
+  explicit MissionPath(const PathParams& p);
+
+  // Corner points, HOME on the ground first and last (ENU, z up).
+  const std::vector<Eigen::Vector3d>& vertices() const { return vertices_; }
+  double length_m() const { return cumulative_.back(); }
+  // Position after travelling s metres along the path (clamped to [0, length]).
+  Eigen::Vector3d at(double s_m) const;
+  // Whether the path at s is a vertical segment (takeoff climb or landing descent).
+  bool vertical_at(double s_m) const;
+  // The x of every vertical scan, in flight order.
+  const std::vector<double>& scan_xs() const { return scan_xs_; }
+
+ private:
+  std::vector<Eigen::Vector3d> vertices_;
+  std::vector<double> cumulative_;  // path length at each vertex
+  std::vector<double> scan_xs_;
+};
+
+}  // namespace uavloc::sim

@@ -1,0 +1,85 @@
+#include "uavloc/sim/autopilot.hpp"
+
+#include <cmath>
+
+namespace uavloc::sim {
+namespace {
+// A channel of our own so the sequence numbers are the simulated autopilot's alone.
+constexpr mavlink_channel_t kChan = MAVLINK_COMM_1;
+
+int32_t e7(double deg) { return static_cast<int32_t>(std::llround(deg * 1e7)); }
+int32_t mm(double m) { return static_cast<int32_t>(std::llround(m * 1e3)); }
+int16_t cms(double mps) { return static_cast<int16_t>(std::lround(mps * 100)); }
+}  // namespace
+
+SimAutopilot::SimAutopilot(uint8_t sysid, uint8_t compid) : sysid_(sysid), compid_(compid) {}
+
+SimAutopilot::Frame SimAutopilot::finish(mavlink_message_t& m) {
+  Frame f(MAVLINK_MAX_PACKET_LEN);
+  f.resize(mavlink_msg_to_send_buffer(f.data(), &m));
+  return f;
+}
+
+SimAutopilot::Frame SimAutopilot::heartbeat(bool armed) {
+  mavlink_message_t m;
+  const uint8_t base = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (armed ? MAV_MODE_FLAG_SAFETY_ARMED : 0);
+  // custom_mode 3 = ArduCopter AUTO
+  mavlink_msg_heartbeat_pack_chan(sysid_, compid_, kChan, &m, MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_ARDUPILOTMEGA,
+                                  base, 3, armed ? MAV_STATE_ACTIVE : MAV_STATE_STANDBY);
+  return finish(m);
+}
+
+SimAutopilot::Frame SimAutopilot::global_position(uint32_t boot_ms, const geo::Geodetic& g, double alt_rel_m,
+                                                  const Eigen::Vector3d& v) {
+  mavlink_message_t m;
+  double hdg = std::atan2(v.x(), v.y()) * 180.0 / M_PI;  // from north, clockwise
+  if (hdg < 0) hdg += 360;
+  const uint16_t hdg_cdeg = v.head<2>().norm() > 0.1 ? static_cast<uint16_t>(std::lround(hdg * 100)) % 36000 : UINT16_MAX;
+  mavlink_msg_global_position_int_pack_chan(sysid_, compid_, kChan, &m, boot_ms, e7(g.lat_deg), e7(g.lon_deg),
+                                            mm(g.alt_m), mm(alt_rel_m), cms(v.y()), cms(v.x()), cms(-v.z()),
+                                            hdg_cdeg);
+  return finish(m);
+}
+
+SimAutopilot::Frame SimAutopilot::gps_raw(uint64_t boot_us, const geo::Geodetic& g, uint8_t fix_type,
+                                          double h_acc_m, double v_acc_m) {
+  mavlink_message_t m;
+  mavlink_msg_gps_raw_int_pack_chan(sysid_, compid_, kChan, &m, boot_us, fix_type, e7(g.lat_deg), e7(g.lon_deg),
+                                    mm(g.alt_m), 80 /*HDOP*100*/, 120, UINT16_MAX, UINT16_MAX, 14, mm(g.alt_m),
+                                    static_cast<uint32_t>(h_acc_m * 1e3), static_cast<uint32_t>(v_acc_m * 1e3),
+                                    0, 0, 0);
+  return finish(m);
+}
+
+SimAutopilot::Frame SimAutopilot::home_position(const geo::Geodetic& home) {
+  mavlink_message_t m;
+  const float q[4] = {1, 0, 0, 0};
+  mavlink_msg_home_position_pack_chan(sysid_, compid_, kChan, &m, e7(home.lat_deg), e7(home.lon_deg), mm(home.alt_m),
+                                      0, 0, 0, q, 0, 0, 0, 0);
+  return finish(m);
+}
+
+std::vector<SimAutopilot::Frame> SimAutopilot::receive(const uint8_t* data, size_t n) {
+  std::vector<Frame> replies;
+  decoder_.feed(data, n, [&](const mavlink_message_t& msg) {
+    if (msg.msgid == MAVLINK_MSG_ID_HEARTBEAT) {
+      mavlink_heartbeat_t hb;
+      mavlink_msg_heartbeat_decode(&msg, &hb);
+      if (hb.type == MAV_TYPE_GCS) ++gcs_heartbeats_;
+    } else if (msg.msgid == MAVLINK_MSG_ID_COMMAND_LONG) {
+      mavlink_command_long_t c;
+      mavlink_msg_command_long_decode(&msg, &c);
+      if (c.target_system != sysid_) return;
+      const bool known = c.command == MAV_CMD_SET_MESSAGE_INTERVAL;
+      if (known) ++interval_requests_;
+      mavlink_message_t ack;
+      mavlink_msg_command_ack_pack_chan(sysid_, compid_, kChan, &ack, c.command,
+                                        known ? MAV_RESULT_ACCEPTED : MAV_RESULT_UNSUPPORTED, 0, 0, msg.sysid,
+                                        msg.compid);
+      replies.push_back(finish(ack));
+    }
+  });
+  return replies;
+}
+
+}  // namespace uavloc::sim
