@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Runs one simulated mission end to end as separate processes that talk only over DDS:
+#   uavloc-field-sim --MAVLink/UDP--> uavloc-gateway-mavlink --DronePose-->   uavloc-localizer --PositionEstimate-->
+#                    --lec/pty-----> uavloc-gateway-uwb -----RangeSample-->                     uavloc-dashboard
+#   uavloc-survey --GroundTruth, MissionState--> (localizer: MissionState only; dashboard: both)
+# The dashboard waits for the final estimates, prints the table and writes the report; this script
+# exits with the dashboard's status (0 only when every GD was localized). Used by `deploy/uavloc
+# demo` and by the multi-process test. Ctrl-C stops every process it started.
+#
+# usage: pipeline.sh --bin DIR [--seed N] [--h METRES] [--speed X] [--report FILE] [--timeout S]
+#                    [--domain N] [--port P] [--config FILE] [--workdir DIR] [--log-level L]
+set -euo pipefail
+
+BIN="" SEED=1 H="" SPEED=4 REPORT="" TIMEOUT=300 DOMAIN=0 PORT=14550 CONFIG="" WORKDIR="" LEVEL=info
+usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --bin) BIN="$2"; shift 2 ;;
+    --seed) SEED="$2"; shift 2 ;;
+    --h) H="$2"; shift 2 ;;
+    --speed) SPEED="$2"; shift 2 ;;
+    --report) REPORT="$2"; shift 2 ;;
+    --timeout) TIMEOUT="$2"; shift 2 ;;
+    --domain) DOMAIN="$2"; shift 2 ;;
+    --port) PORT="$2"; shift 2 ;;
+    --config) CONFIG="$2"; shift 2 ;;
+    --workdir) WORKDIR="$2"; shift 2 ;;
+    --log-level) LEVEL="$2"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "pipeline.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+[ -n "$BIN" ] && [ -x "$BIN/uavloc-field-sim" ] || { echo "pipeline.sh: --bin DIR with the uavloc executables is required" >&2; exit 2; }
+[[ "$SEED" =~ ^[0-9]+$ ]] || { echo "pipeline.sh: --seed must be a non-negative integer" >&2; exit 2; }
+[ -z "$H" ] || [[ "$H" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "pipeline.sh: --h must be a positive number of metres" >&2; exit 2; }
+[ -n "${CYCLONEDDS_URI:-}" ] || export CYCLONEDDS_URI="file://$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/dds/loopback.xml"
+
+WORKDIR="${WORKDIR:-$(mktemp -d /tmp/uavloc-run.XXXXXX)}"
+mkdir -p "$WORKDIR"
+REPORT="${REPORT:-$WORKDIR/report.json}"
+UWB="$WORKDIR/uwb0"
+COMMON=(--domain "$DOMAIN" --log-level "$LEVEL")
+[ -n "$CONFIG" ] && COMMON+=(--config "$CONFIG")
+ALT=()
+[ -n "$H" ] && ALT=(--altitude "$H")
+
+declare -A PIDS=()
+start() {  # start NAME EXE ARGS...: in the background, output to $WORKDIR/NAME.log
+  local name="$1"; shift
+  "$@" >"$WORKDIR/$name.log" 2>&1 &
+  PIDS[$name]=$!
+}
+cleanup() {
+  local rc=$?
+  trap - EXIT INT TERM
+  for name in "${!PIDS[@]}"; do kill -TERM "${PIDS[$name]}" 2>/dev/null || true; done
+  for _ in $(seq 50); do
+    local alive=0
+    for name in "${!PIDS[@]}"; do kill -0 "${PIDS[$name]}" 2>/dev/null && alive=1; done
+    [ $alive = 0 ] && break
+    sleep 0.1
+  done
+  for name in "${!PIDS[@]}"; do
+    if kill -0 "${PIDS[$name]}" 2>/dev/null; then
+      echo "pipeline: $name did not stop on SIGTERM within 5 s, killing it" >&2
+      kill -KILL "${PIDS[$name]}" 2>/dev/null || true
+    fi
+  done
+  wait 2>/dev/null || true
+  echo "pipeline: logs in $WORKDIR" >&2
+  exit $rc
+}
+trap cleanup EXIT
+trap 'echo; echo "pipeline: interrupted, stopping every process" >&2; exit 130' INT TERM
+
+echo "pipeline: seed $SEED, speed x$SPEED${H:+, h = $H m}, DDS domain $DOMAIN on loopback, MAVLink udp port $PORT" >&2
+start survey "$BIN/uavloc-survey" "${COMMON[@]}" "${ALT[@]}"
+start localizer "$BIN/uavloc-localizer" "${COMMON[@]}"
+start gateway-mavlink "$BIN/uavloc-gateway-mavlink" "${COMMON[@]}" --url "udpin://127.0.0.1:$PORT"
+start gateway-uwb "$BIN/uavloc-gateway-uwb" "${COMMON[@]}" --device "$UWB"
+start field-sim "$BIN/uavloc-field-sim" "${COMMON[@]}" "${ALT[@]}" --seed "$SEED" --speed "$SPEED" \
+  --uwb-link "$UWB" --mavlink-url "udpout://127.0.0.1:$PORT"
+
+"$BIN/uavloc-dashboard" "${COMMON[@]}" --until-complete --timeout "$TIMEOUT" --json "$REPORT" &
+DASH=$!
+FAILED=0
+# Watch the services while the dashboard waits: a process that dies early is reported at once
+# instead of surfacing as a timeout minutes later.
+while kill -0 $DASH 2>/dev/null; do
+  for name in "${!PIDS[@]}"; do
+    pid=${PIDS[$name]}
+    if ! kill -0 "$pid" 2>/dev/null; then
+      set +e; wait "$pid"; st=$?; set -e
+      unset "PIDS[$name]"
+      if [ "$name" = field-sim ] && [ $st = 0 ]; then continue; fi  # the mission is over
+      echo "pipeline: $name exited with status $st; last lines of $WORKDIR/$name.log:" >&2
+      tail -n 15 "$WORKDIR/$name.log" >&2
+      FAILED=1
+      kill -TERM $DASH 2>/dev/null || true
+    fi
+  done
+  sleep 0.5
+done
+set +e; wait $DASH; rc=$?; set -e
+[ -f "$REPORT" ] && echo "pipeline: report written to $REPORT" >&2
+[ $FAILED = 0 ] || exit 1
+exit $rc

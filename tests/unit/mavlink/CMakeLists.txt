@@ -1,0 +1,3 @@
+uavloc_unit_test(NAME test_mavlink
+  SOURCES test_url.cpp test_decoder.cpp test_geodesy.cpp test_pose_tracker.cpp
+  LIBS uavloc_mavlink)
