@@ -267,7 +267,7 @@ std::string report_json(const Snapshot& s, const ReportInfo& info) {
   }
   w.end_array();
 
-  w.key("complete").value(info.complete);
+  w.key("complete").value(is_complete(s, info.primary));
   w.key("all_localized").value(all_localized(s, info.primary));
   w.key("primary").value(info.primary);
   w.key("generated_ns").value(s.taken_ns);

@@ -1,10 +1,10 @@
 // uavloc-dashboard: the mission monitor and final report (estimated vs true positions).
 //
 // A thin shell (STYLE 13): DDS readers for GroundTruth, MissionState, PositionEstimate, DronePose
-// and ServiceHealth copy every sample into the DDS-free dashboard::Model on the service loop thread;
-// the views (table, JSON report) render Snapshots of it. Modes: live (a table every 2 s until
-// Ctrl-C), --once (settle, print one snapshot) and --until-complete (wait for the mission's final
-// estimates, print the table; exit status 0/1/2, see --help).
+// and ServiceHealth copy every sample into the DDS-free dashboard::Model on the service loop
+// thread; the views (table, JSON report) render Snapshots of it. Modes: live (a table every 2 s
+// until Ctrl-C), --once (settle, print one snapshot) and --until-complete (wait for the mission's
+// final estimates, print the table; exit status 0/1/2, see --help).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -156,7 +156,9 @@ dds::Qos latest_only() {
 void check_writable(const std::string& path) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("--json: cannot create " + tmp + ": " + std::strerror(errno));
+  if (fd < 0) {
+    throw std::runtime_error("--json: cannot create " + tmp + ": " + std::strerror(errno));
+  }
   ::close(fd);
   ::unlink(tmp.c_str());
 }
@@ -219,7 +221,9 @@ class Dashboard {
     take_poses();
     take_health();
     const db::Snapshot s = snapshot();
-    const bool timed_out = decision == db::Decision::kTimedOut;
+    // Data taken in that last drain may have completed the mission just at the deadline.
+    const bool timed_out =
+        decision == db::Decision::kTimedOut && !db::is_complete(s, opt_.primary);
     if (timed_out) {
       spdlog::warn("timed out after {} s before the mission was complete", opt_.timeout_s);
     }
@@ -228,15 +232,16 @@ class Dashboard {
       std::fflush(stdout);
     }
     if (!opt_.json_path.empty()) {
-      db::write_file_atomic(opt_.json_path,
-                            db::report_json(s, {opt_.primary, db::is_complete(s, opt_.primary)}));
+      db::write_file_atomic(opt_.json_path, db::report_json(s, {opt_.primary}));
       spdlog::info("report written to {}", opt_.json_path);
     }
     return db::exit_status(s, opt_.primary, timed_out);
   }
 
  private:
-  db::Snapshot snapshot() const { return model_.snapshot(uavloc::SystemClock::instance().now_ns()); }
+  db::Snapshot snapshot() const {
+    return model_.snapshot(uavloc::SystemClock::instance().now_ns());
+  }
 
   void take_truth() {
     truth_.reader.take([&](const dds::Sample<uavloc_GroundTruth>& s) {
@@ -336,12 +341,14 @@ int main(int argc, char** argv) {
   until_opt->excludes(once_opt);
   app.add_option("--settle", opt.settle_s, "With --once: seconds to wait before the snapshot")
       ->check(CLI::Range(0.0, 3600.0))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(once_opt);
   app.add_option("--timeout", opt.timeout_s,
                  "With --until-complete: give up after this many seconds (table printed, report "
                  "written with \"complete\": false, exit status 2)")
       ->check(CLI::Range(0.001, 1e7))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(until_opt);
   app.add_option("--json", opt.json_path,
                  "Write the JSON report to FILE at exit (via FILE.tmp and a rename)")
       ->type_name("FILE");

@@ -95,7 +95,7 @@ std::optional<uint64_t> ranges_counted(const Snapshot& s) {
   std::optional<uint64_t> total;
   for (const auto& sv : s.services) {
     if (sv.kind != "gateway-uwb") continue;
-    const auto it = sv.counters.find("out");
+    const auto it = sv.counters.find("published");
     if (it == sv.counters.end()) continue;
     total = total.value_or(0) + it->second;
   }

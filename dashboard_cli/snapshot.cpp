@@ -105,8 +105,9 @@ bool natural_less(std::string_view a, std::string_view b) {
 void finalize(Snapshot& s) {
   std::sort(s.gds.begin(), s.gds.end(),
             [](const GdView& a, const GdView& b) { return natural_less(a.gd_id, b.gd_id); });
-  std::sort(s.drones.begin(), s.drones.end(),
-            [](const DroneView& a, const DroneView& b) { return natural_less(a.drone_id, b.drone_id); });
+  std::sort(s.drones.begin(), s.drones.end(), [](const DroneView& a, const DroneView& b) {
+    return natural_less(a.drone_id, b.drone_id);
+  });
   std::sort(s.services.begin(), s.services.end(), [](const ServiceView& a, const ServiceView& b) {
     return natural_less(a.service, b.service);
   });

@@ -63,8 +63,10 @@ void line(std::string& out, const std::string& text) {
   out += '\n';
 }
 
+double ns_to_s(int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
 // GD table columns.
-constexpr size_t kIdW = 10, kNumW = 8, kNW = 6, kStatusW = 12;
+constexpr size_t kIdW = 8, kNumW = 7, kNW = 6, kStatusW = 12;
 constexpr size_t kReasonW = kTableWidth - (kIdW + 6 * (1 + kNumW) + 1 + kNW + 2 + kStatusW + 1);
 
 std::string gd_row(const std::string& id, const std::string cols[6], const std::string& n,
@@ -105,9 +107,9 @@ std::string render_table(const Snapshot& s, const std::string& primary) {
   if (m.known) {
     line(out, "mission " + m.mission_id + "  phase " + std::string(to_string(m.phase)) + "  h " +
                   num(m.altitude_m, 1, 8) + " m  h0 " + num(m.gd_height_m, 1, 8) + " m  " +
-                  num(m.speed_mps, 1, 8) + " m/s  " + std::to_string(m.gd_count) + " GDs  eps_s " +
-                  num(m.eps_s_m, 2, 8) + " gamma_d " + num(m.gamma_d_m, 2, 8) + " gamma_h " +
-                  num(m.gamma_h_m, 2, 8) + " m");
+                  num(m.speed_mps, 1, 8) + " m/s  " + std::to_string(m.gd_count) + " GDs");
+    line(out, "error model  eps_s " + num(m.eps_s_m, 2, 8) + " m  gamma_d " +
+                  num(m.gamma_d_m, 2, 8) + " m  gamma_h " + num(m.gamma_h_m, 2, 8) + " m");
   } else {
     line(out, "mission -  (no MissionState received)");
   }
@@ -134,7 +136,7 @@ std::string render_table(const Snapshot& s, const std::string& primary) {
       status = to_string(e.status);
       reason = e.reason;
     } else if (!gd.estimates.empty()) {
-      reason = "no " + primary + " estimate";
+      reason = "no estimate";
     }
     line(out, gd_row(gd.gd_id, cols, n, status, reason));
   }
@@ -147,25 +149,29 @@ std::string render_table(const Snapshot& s, const std::string& primary) {
   line(out, buf);
   if (summaries.empty()) line(out, "(no estimates)");
   for (const auto& [alg, sum] : summaries) {
-    const std::string localized = std::to_string(sum.localized) + "/" + std::to_string(sum.gd_count);
-    std::snprintf(buf, sizeof buf, "%-14s %11s %8s %8s %8s %8s %6zu %6zu", pad_right(alg, 14).c_str(),
-                  cut(localized, 11).c_str(), num(sum.mean_error_m, 2, 8).c_str(),
-                  num(sum.median_error_m, 2, 8).c_str(), num(sum.p95_error_m, 2, 8).c_str(),
-                  num(sum.max_error_m, 2, 8).c_str(), sum.final_count, sum.failed_count);
+    const std::string localized =
+        std::to_string(sum.localized) + "/" + std::to_string(sum.gd_count);
+    std::snprintf(buf, sizeof buf, "%-14s %11s %8s %8s %8s %8s %6zu %6zu",
+                  pad_right(alg, 14).c_str(), cut(localized, 11).c_str(),
+                  num(sum.mean_error_m, 2, 8).c_str(), num(sum.median_error_m, 2, 8).c_str(),
+                  num(sum.p95_error_m, 2, 8).c_str(), num(sum.max_error_m, 2, 8).c_str(),
+                  sum.final_count, sum.failed_count);
     line(out, buf);
   }
   out += '\n';
 
   if (s.drones.empty()) line(out, "drone -  (no DronePose received)");
   for (const DroneView& d : s.drones) {
-    line(out, "drone " + pad_right(d.drone_id, 12) + " x " + pad_left(num(d.x_m, 2, 9), 9) + "  y " +
-                  pad_left(num(d.y_m, 2, 9), 9) + "  z " + pad_left(num(d.z_m, 2, 9), 9) + "  link " +
-                  pad_right(to_string(d.link), 7) + " fix " + std::to_string(d.fix_type) + "  at " +
-                  format_utc(d.stamp_ns));
+    const bool dated = s.taken_ns != 0 && d.stamp_ns != 0;
+    const std::string age = dated ? num(ns_to_s(s.taken_ns - d.stamp_ns), 1, 9) + " s" : "-";
+    line(out, "drone " + pad_right(d.drone_id, 12) + " x " + pad_left(num(d.x_m, 2, 9), 9) +
+                  "  y " + pad_left(num(d.y_m, 2, 9), 9) + "  z " + pad_left(num(d.z_m, 2, 9), 9) +
+                  "  link " + pad_right(to_string(d.link), 7) + " fix " +
+                  std::to_string(d.fix_type) + "  age " + age);
   }
   if (s.services.empty()) line(out, "service -  (no ServiceHealth received)");
   for (const ServiceView& sv : s.services) {
-    std::string text = "service " + pad_right(sv.service, 30) + " " + pad_right(sv.kind, 16) + " " +
+    std::string text = "service " + pad_right(sv.service, 26) + " " + pad_right(sv.kind, 15) + " " +
                        pad_right(sv.alive ? "alive" : "gone", 5) + " " +
                        pad_right(to_string(sv.state), 8);
     for (const auto& [name, count] : sv.counters) text += " " + name + "=" + std::to_string(count);

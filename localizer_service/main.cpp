@@ -75,8 +75,10 @@ uavloc_PositionEstimate to_dds(const loc::EstimateUpdate& u) {
 }
 
 std::string algorithm_help() {
-  std::string s = "Algorithms to run, comma separated or repeated; each publishes its own estimates:";
-  for (const auto& a : loc::algorithms()) s += "\n  " + std::string(a.name) + ": " + std::string(a.summary);
+  std::string s = "Algorithms to run, comma separated or repeated; each publishes its own "
+                  "estimates:";
+  for (const auto& a : loc::algorithms())
+    s += "\n  " + std::string(a.name) + ": " + std::string(a.summary);
   return s;
 }
 

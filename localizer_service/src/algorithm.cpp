@@ -10,8 +10,7 @@ namespace {
 // The registry: add an algorithm here (name, one-line summary, function) and it becomes
 // selectable with --algorithm and is published under its name.
 constexpr std::array kAlgorithms{
-    AlgorithmInfo{"lsq", "least squares on every measurement (linear start, Gauss-Newton on slants)",
-                  &lsq},
+    AlgorithmInfo{"lsq", "least squares on every measurement (linear start, Gauss-Newton)", &lsq},
 };
 
 }  // namespace

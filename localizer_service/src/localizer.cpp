@@ -83,20 +83,30 @@ std::span<const Measurement> Localizer::measurements(std::string_view gd_id) con
   return it->second.measurements;
 }
 
-void Localizer::compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const {
+Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
+  if (gd.measurements.empty()) return NotLocalized{"no measurements", 0};
   AlgorithmParams ap = params_.algorithm;
   ap.gd_height_m = gd.info.height_m;
+  return a.fn(gd.measurements, ap);
+}
+
+Result Localizer::estimate(std::string_view gd_id, std::string_view algorithm) const {
+  auto it = gds_.find(gd_id);
+  if (it == gds_.end())
+    throw std::invalid_argument("unknown ground device '" + std::string(gd_id) + "'");
+  const AlgorithmInfo* a = find_algorithm(algorithm);
+  if (!a) throw std::invalid_argument("unknown algorithm '" + std::string(algorithm) + "'");
+  return run(*a, it->second);
+}
+
+void Localizer::compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const {
   for (const AlgorithmInfo* a : algorithms_) {
     EstimateUpdate u;
     u.gd_id = gd.info.id;
     u.algorithm = std::string(a->name);
     u.stamp_ns = now_ns;
     u.z_m = gd.info.height_m;
-    if (gd.measurements.empty()) {
-      u.result = NotLocalized{"no measurements", 0};
-    } else {
-      u.result = a->fn(gd.measurements, ap);
-    }
+    u.result = run(*a, gd);
     const bool ok = localized(u.result);
     u.status = finalized_ ? (ok ? Status::kFinal : Status::kFailed)
                           : (ok ? Status::kProvisional : Status::kInsufficient);

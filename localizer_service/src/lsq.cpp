@@ -12,6 +12,11 @@ namespace {
 
 // Chi-square quantile, 2 degrees of freedom, 95 %: P(|e|_Sigma^2 <= 5.991) = 0.95.
 constexpr double kChi2_2dof_95 = 5.991;
+// Chi-square quantile, 1 degree of freedom, 99.7 % (3 sigma).
+constexpr double kChi2_1dof_997 = 9.0;
+// Two Gauss-Newton minima closer than this are the same position; a GD this close to the line of
+// its waypoints has a harmless mirror.
+constexpr double kDistinctMinimum_m = 0.5;
 
 template <class... A>
 std::string format(const char* fmt, A... args) {
@@ -44,6 +49,59 @@ Residuals residuals(const std::vector<const Measurement*>& ms, const Eigen::Vect
     out.J(i, 0) = diff.x() / rho;
     out.J(i, 1) = diff.y() / rho;
   }
+  return out;
+}
+
+// sigma^2 of the slant residuals: RSS / (n - 2), floored at (eps_s / 2)^2 so that a perfect fit of
+// few measurements does not claim zero error.
+double fitted_sigma2(double rss, size_t n, const AlgorithmParams& params) {
+  const double floor = params.eps_s_m / 2;
+  return n > 2 ? std::max(rss / static_cast<double>(n - 2), floor * floor) : floor * floor;
+}
+
+struct GaussNewton {
+  Eigen::Vector2d xy_m;
+  double cost = 0;  // sum of squared slant residuals at xy_m
+  bool converged = false;
+};
+
+// Gauss-Newton on the slant residuals |W_i - (x, y, z_gd)| - s_i, halving the step until the cost
+// does not increase.
+GaussNewton gauss_newton(const std::vector<const Measurement*>& ms, const Eigen::Vector2d& start,
+                         const AlgorithmParams& params) {
+  Eigen::Vector3d p(start.x(), start.y(), params.gd_height_m);
+  GaussNewton out{start, cost(ms, p), false};
+  for (int it = 0; it < params.max_iterations; ++it) {
+    const Residuals res = residuals(ms, p);
+    const Eigen::Matrix2d JtJ = res.J.transpose() * res.J;
+    const Eigen::Vector2d g = res.J.transpose() * res.r;
+    const Eigen::Vector2d step = JtJ.ldlt().solve(-g);
+    if (!step.allFinite()) break;
+    const double c0 = res.r.squaredNorm();
+    double alpha = 1, c1 = c0;
+    Eigen::Vector3d next = p;
+    bool decreased = false;
+    for (int k = 0; k < 30; ++k, alpha /= 2) {
+      next.head<2>() = p.head<2>() + alpha * step;
+      c1 = cost(ms, next);
+      if (c1 <= c0) {
+        decreased = true;
+        break;
+      }
+    }
+    if (!decreased) {
+      out.converged = true;  // no step improves the cost: p is the minimum to rounding
+      break;
+    }
+    p = next;
+    out.cost = c1;
+    if ((alpha * step).norm() < params.tolerance_m) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.xy_m = p.head<2>();
+  if (!out.xy_m.allFinite()) out.converged = false;
   return out;
 }
 
@@ -93,68 +151,67 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
   const double spread_minor_m = sv(1) / std::sqrt(static_cast<double>(n));
   if (!(spread_minor_m >= params.min_spread_m) ||
       !(spread_minor_m >= params.min_spread_ratio * spread_major_m)) {
-    return NotLocalized{format("degenerate geometry: waypoints nearly collinear (cross-track spread "
-                               "%.2f m, along %.1f m; e.g. one scan only)",
+    return NotLocalized{format("degenerate geometry: waypoints nearly collinear (cross-track "
+                               "spread %.2f m, along %.1f m; e.g. one scan only)",
                                spread_minor_m, spread_major_m),
                         n};
   }
   const Eigen::Vector2d u = svd.solve(b);
 
-  // Gauss-Newton on the slant residuals, halving the step until the cost does not increase.
   double max_slant_m = 0;
   for (const Measurement* m : ms) max_slant_m = std::max(max_slant_m, m->slant_m);
-  Eigen::Vector3d p(centre.x() + u.x(), centre.y() + u.y(), params.gd_height_m);
-  bool converged = false;
-  int it = 0;
-  for (; it < params.max_iterations && !converged; ++it) {
-    const Residuals res = residuals(ms, p);
-    const Eigen::Matrix2d JtJ = res.J.transpose() * res.J;
-    const Eigen::Vector2d g = res.J.transpose() * res.r;
-    const Eigen::Vector2d step = JtJ.ldlt().solve(-g);
-    if (!step.allFinite()) break;
-    const double c0 = res.r.squaredNorm();
-    double alpha = 1;
-    Eigen::Vector3d next = p;
-    bool decreased = false;
-    for (int k = 0; k < 30; ++k, alpha /= 2) {
-      next.head<2>() = p.head<2>() + alpha * step;
-      if (cost(ms, next) <= c0) {
-        decreased = true;
-        break;
-      }
-    }
-    if (!decreased) {
-      converged = true;  // no step improves the cost: p is the minimum to rounding
-      break;
-    }
-    converged = (alpha * step).norm() < params.tolerance_m;
-    p = next;
-  }
-  if (!p.allFinite()) return NotLocalized{"diverged: Gauss-Newton produced a non-finite position", n};
-  if (!converged) {
+  GaussNewton gn = gauss_newton(ms, centre + u, params);
+  if (!gn.xy_m.allFinite())
+    return NotLocalized{"diverged: Gauss-Newton produced a non-finite position", n};
+  if (!gn.converged) {
     return NotLocalized{format("diverged: Gauss-Newton did not converge in %d iterations",
                                params.max_iterations),
                         n};
   }
-  const double from_centre_m = (p.head<2>() - centre).norm();
+
+  // Mirror ambiguity: waypoints close to one line fit the solution's mirror image across that line
+  // almost as well (the spread check above catches exact collinearity, this the near misses).
+  // Refit from the mirror; when that lands on a distinct minimum, keep the better of the two, and
+  // give up when their costs do not differ by a clear margin (chi-square, 1 dof, 99.7 %).
+  const Eigen::Vector2d axis = svd.matrixV().col(0);
+  const Eigen::Vector2d rel = gn.xy_m - centre;
+  const Eigen::Vector2d mirror = centre + 2 * rel.dot(axis) * axis - rel;
+  if ((mirror - gn.xy_m).norm() > 2 * kDistinctMinimum_m) {
+    const GaussNewton other = gauss_newton(ms, mirror, params);
+    if (other.converged && (other.xy_m - gn.xy_m).norm() > kDistinctMinimum_m) {
+      const GaussNewton& best = other.cost < gn.cost ? other : gn;
+      const double delta_chi2 =
+          std::abs(other.cost - gn.cost) / fitted_sigma2(best.cost, n, params);
+      if (delta_chi2 < kChi2_1dof_997) {
+        const GaussNewton& alt = other.cost < gn.cost ? gn : other;
+        return NotLocalized{format("degenerate geometry: (%.1f, %.1f) and its mirror (%.1f, %.1f) "
+                                   "fit alike (delta chi2 %.1f)",
+                                   best.xy_m.x(), best.xy_m.y(), alt.xy_m.x(), alt.xy_m.y(),
+                                   delta_chi2),
+                            n};
+      }
+      gn = GaussNewton(best);  // copy: best may alias gn
+    }
+  }
+
+  const Eigen::Vector3d p(gn.xy_m.x(), gn.xy_m.y(), params.gd_height_m);
+  const double from_centre_m = (gn.xy_m - centre).norm();
   if (from_centre_m > 2 * max_slant_m + spread_major_m) {
-    return NotLocalized{format("diverged: solution %.0f m from the waypoints, farther than any range",
+    return NotLocalized{format("diverged: solution %.0f m from the waypoints, farther than any "
+                               "range",
                                from_centre_m),
                         n};
   }
-
   const Residuals res = residuals(ms, p);
   const double rss = res.r.squaredNorm();
-  const double sigma_floor = params.eps_s_m / 2;
-  const double sigma2 = n > 2 ? std::max(rss / static_cast<double>(n - 2), sigma_floor * sigma_floor)
-                              : sigma_floor * sigma_floor;
+  const double sigma2 = fitted_sigma2(rss, n, params);
   const Eigen::Matrix2d JtJ = res.J.transpose() * res.J;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> jtj_eig(JtJ);
   if (!(jtj_eig.eigenvalues()(0) > 1e-12 * std::max(1.0, jtj_eig.eigenvalues()(1)))) {
     return NotLocalized{"degenerate geometry: singular normal equations at the solution", n};
   }
   Estimate e;
-  e.xy_m = p.head<2>();
+  e.xy_m = gn.xy_m;
   e.cov_m2 = sigma2 * JtJ.inverse();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> cov_eig(e.cov_m2);
   e.bound_m = std::sqrt(kChi2_2dof_95 * std::max(0.0, cov_eig.eigenvalues()(1)));

@@ -2,17 +2,11 @@
 # library, the pacing loop in the executable.
 add_library(uavloc_field_sim STATIC
   src/mission_path.cpp
-  src/autopilot.cpp)
-# TEMP (lead): uwb_tag.cpp is being written in parallel; drop the guard once it exists.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/uwb_tag.cpp)
-  target_sources(uavloc_field_sim PRIVATE uwb_tag.cpp)
-endif()
+  src/autopilot.cpp
+  uwb_tag.cpp)
 target_include_directories(uavloc_field_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavloc_field_sim PUBLIC uavloc_mavlink Eigen3::Eigen)
 
-if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/uwb_tag.cpp)
-  return()
-endif()
 add_executable(uavloc-field-sim main.cpp)
 target_link_libraries(uavloc-field-sim PRIVATE uavloc_field_sim uavloc_runtime)
 set_target_properties(uavloc-field-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

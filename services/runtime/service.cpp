@@ -78,25 +78,26 @@ ShutdownSignal::~ShutdownSignal() {
 }
 
 void ShutdownSignal::request() {
-  std::vector<std::function<void()>> fns;
-  {
-    std::lock_guard lock(mu_);
-    if (requested_.exchange(true)) return;
-    fns = wakeups_;
-  }
+  // The wake-ups run under the lock so remove() cannot return while one of them is running.
+  std::lock_guard lock(mu_);
+  if (requested_.exchange(true)) return;
   cv_.notify_all();
-  for (auto& f : fns) f();
+  for (auto& [token, f] : wakeups_) f();
 }
 
-void ShutdownSignal::on_shutdown(std::function<void()> fn) {
-  {
-    std::lock_guard lock(mu_);
-    if (!requested_) {
-      wakeups_.push_back(std::move(fn));
-      return;
-    }
+int ShutdownSignal::on_shutdown(std::function<void()> fn) {
+  std::lock_guard lock(mu_);
+  if (requested_) {
+    fn();
+    return -1;
   }
-  fn();
+  wakeups_.emplace(next_token_, std::move(fn));
+  return next_token_++;
+}
+
+void ShutdownSignal::remove(int token) {
+  std::lock_guard lock(mu_);
+  wakeups_.erase(token);
 }
 
 bool ShutdownSignal::wait_for(std::chrono::nanoseconds timeout) {
@@ -181,12 +182,13 @@ Service::Service(std::string kind, const CommonOptions& common, const config::St
       guard_(participant_),
       waitset_(participant_) {
   waitset_.attach(guard_.handle(), 0);
-  shutdown_.on_shutdown([this] { guard_.trigger(); });
+  shutdown_token_ = shutdown_.on_shutdown([this] { guard_.trigger(); });
   spdlog::info("{} on DDS domain {} (CYCLONEDDS_URI={})", id_, domain_of(common, cfg),
                std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "<unset>");
 }
 
 Service::~Service() {
+  shutdown_.remove(shutdown_token_);
   // Tell readers we are going away before the participant disappears.
   health_.set_state(uavloc_SERVICE_STOPPING);
   try {

@@ -96,9 +96,9 @@ def main() -> int:
         uwb = kinds.get("gateway-uwb", {}).get("counters", {})
         loc = kinds.get("localizer", {}).get("counters", {})
         if uwb and loc:
-            print(f"ranges: gateway-uwb published {uwb.get('ranges')}, localizer received {loc.get('ranges')}")
-            if uwb.get("ranges") != loc.get("ranges"):
-                failures.append(f"ranges published {uwb.get('ranges')} != received {loc.get('ranges')}")
+            print(f"ranges: gateway-uwb published {uwb.get('published')}, localizer received {loc.get('ranges')}")
+            if uwb.get("published") != loc.get("ranges"):
+                failures.append(f"ranges published {uwb.get('published')} != received {loc.get('ranges')}")
 
         for f in failures:
             print("FAIL:", f)

@@ -77,11 +77,12 @@ class JsonWriter {
 };
 
 struct ReportInfo {
-  std::string primary = "lsq";  // the algorithm that decides all_localized
-  bool complete = false;        // the run ended because the mission was complete (see model.hpp)
+  std::string primary = "lsq";  // the algorithm that decides "complete" and "all_localized"
 };
 
-// The report of a finalized snapshot.
+// The report of a finalized snapshot. "complete" is is_complete() and "all_localized" is
+// all_localized() of the snapshot for info.primary (model.hpp), so a report written on timeout
+// says "complete": false.
 std::string report_json(const Snapshot& s, const ReportInfo& info);
 
 // Writes content to path.tmp, then renames it onto path, so readers see the old file or the whole

@@ -26,7 +26,8 @@ class Model {
   // Replaces the drone's view: the latest pose wins.
   void set_drone(DroneView d);
   void set_service(ServiceView s);
-  // Marks a known service alive or not (instance state changes without data); unknown ids are ignored.
+  // Marks a known service alive or not (instance state changes that carry no data); unknown ids
+  // are ignored.
   void set_service_alive(const std::string& service, bool alive);
 
   // A finalized snapshot (snapshot.hpp) stamped taken_ns.

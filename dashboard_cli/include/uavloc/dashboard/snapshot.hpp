@@ -57,7 +57,7 @@ struct MissionView {
 struct EstimateView {
   double x_m = kNaN;
   double y_m = kNaN;
-  double error_m = kNaN;  // ground-plane distance to the truth; computed by finalize(), NaN without truth
+  double error_m = kNaN;  // ground-plane distance to the truth, by finalize(); NaN without truth
   double bound_m = kNaN;  // NaN when the algorithm gives none
   uint32_t n = 0;         // measurements used
   EstimateStatus status = EstimateStatus::kInsufficient;

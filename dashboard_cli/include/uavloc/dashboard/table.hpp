@@ -2,12 +2,13 @@
 // The plain-text table view: fixed-width columns, every line at most kTableWidth characters.
 //
 //   uavloc dashboard  2023-11-14T22:13:20.000Z  primary lsq
-//   mission <id>  phase <phase>  h .. m  h0 .. m  .. m/s  <n> GDs  eps_s .. gamma_d .. gamma_h .. m
-//   GD          true x   true y    est x    est y    error    bound      n  status       reason
-//   <one row per GD: truth, the primary algorithm's estimate>
+//   mission <id>  phase <phase>  h .. m  h0 .. m  .. m/s  <n> GDs
+//   error model  eps_s .. m  gamma_d .. m  gamma_h .. m
+//   GD        true x  true y   est x   est y   error   bound      n  status       reason
+//   <one row per GD: truth, the primary algorithm's estimate; "no estimate" when only others have>
 //   summary       localized     mean   median      p95      max
 //   <one line per algorithm>
-//   drone <id> ...   (one line each)
+//   drone <id> x .. y .. z .. link .. fix .. age <seconds since its stamp>  (one line each)
 //   service <id> ... (one line each)
 // Unknown numbers print as "-"; a number too wide for its column switches to %g; text too long for
 // its column is cut and ends in "~".

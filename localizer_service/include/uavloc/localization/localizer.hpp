@@ -71,6 +71,9 @@ class Localizer {
   size_t pending_ranges() const { return associator_.pending(); }
   // Empty for an unknown GD.
   std::span<const Measurement> measurements(std::string_view gd_id) const;
+  // Recomputes one GD's estimate now, on demand, without touching the publication state.
+  // Throws std::invalid_argument for an unknown GD or algorithm.
+  Result estimate(std::string_view gd_id, std::string_view algorithm) const;
   bool mission_done() const { return mission_done_; }
   // Whether the final estimates have been issued (mission done and the grace period over).
   bool finalized() const { return finalized_; }
@@ -85,6 +88,7 @@ class Localizer {
   };
 
   void add(Measurement m);
+  Result run(const AlgorithmInfo& a, const Gd& gd) const;
   void compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const;
 
   LocalizerParams params_;

@@ -14,7 +14,8 @@
 //   exact measurements do not claim zero error; bound_m = sqrt(5.991 * largest eigenvalue), the
 //   radius of the 95 % error ellipse's major axis.
 // Not localized: fewer than 3 usable measurements ("insufficient: ..."), ground projections
-// (nearly) collinear ("degenerate geometry: ..."), or Gauss-Newton not converging ("diverged: ...").
+// (nearly) collinear or a mirror solution that fits as well ("degenerate geometry: ..."), or
+// Gauss-Newton not converging ("diverged: ...").
 #include <span>
 
 #include "uavloc/localization/algorithm.hpp"

@@ -62,7 +62,9 @@ class ShutdownSignal {
   bool requested() const { return requested_.load(); }
   void request();  // as if a signal arrived (also used by services that finish on their own)
   // Called (from the signal thread) once shutdown is requested; immediately if it already was.
-  void on_shutdown(std::function<void()> fn);
+  // Returns a token for remove(): whoever registers must remove before it goes away.
+  int on_shutdown(std::function<void()> fn);
+  void remove(int token);
   // Sleeps until shutdown or the timeout; returns requested().
   bool wait_for(std::chrono::nanoseconds timeout);
 
@@ -71,7 +73,8 @@ class ShutdownSignal {
   std::atomic<bool> exiting_{false};
   std::mutex mu_;
   std::condition_variable cv_;
-  std::vector<std::function<void()>> wakeups_;
+  std::map<int, std::function<void()>> wakeups_;
+  int next_token_ = 0;
   std::thread thread_;
 };
 
@@ -134,6 +137,7 @@ class Service {
   dds::Publication<uavloc_ServiceHealth> health_pub_;
   dds::GuardCondition guard_;
   dds::WaitSet waitset_;
+  int shutdown_token_ = -1;
   Health health_;
   std::vector<std::function<void()>> handlers_;
   std::deque<Periodic> periodic_;

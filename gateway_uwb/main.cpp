@@ -1,0 +1,188 @@
+// uavloc-gateway-uwb: the drone's DWM1001 UWB tag (PANS firmware, serial) -> RangeSample.
+//
+// The device is read on its own thread (DeviceLink: open with retries and backoff, shell
+// handshake, lec streaming, stop + quit on exit) which also writes the samples (Cyclone writers
+// are thread-safe); the main thread runs the Service loop (health, signals) and mirrors the
+// device counters into ServiceHealth.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <map>
+#include <thread>
+
+#include "uavloc/runtime/service.hpp"
+#include "uavloc/uwb/device_link.hpp"
+#include "uavloc/uwb/range_mapper.hpp"
+#include "uavloc/uwb/serial_port.hpp"
+
+namespace {
+
+using namespace uavloc;
+
+constexpr const char* kKind = "gateway-uwb";
+
+struct Options {
+  CommonOptions common;
+  std::string device;
+  std::string drone;
+  int baud = 0;  // 0: from the config
+  std::string mode = "shell";
+  double max_distance_m = 100.0;
+};
+
+// The config drone this gateway serves: the one with id `id`, else the first.
+const config::Drone& pick_drone(const config::StationConfig& cfg, const std::string& id) {
+  for (const auto& d : cfg.drone()) {
+    if (d.id() == id) return d;
+  }
+  if (!id.empty()) {
+    spdlog::info("drone '{}' is not in the config; using the UWB settings of drone '{}'", id,
+                 cfg.drone(0).id());
+  }
+  return cfg.drone(0);
+}
+
+// Publishes mapped ranges; called on the device thread.
+class RangePublisher {
+ public:
+  RangePublisher(Service& svc, std::string drone_id, uwb::RangeMapper& mapper)
+      : drone_id_(std::move(drone_id)), mapper_(mapper), pub_(svc.participant()) {}
+
+  void on_epoch(const uwb::Epoch& epoch, int64_t arrival_ns) {
+    for (const auto& m : mapper_.map(epoch, arrival_ns)) {
+      uavloc_RangeSample s{};
+      dds::copy_str(s.drone_id, drone_id_);
+      dds::copy_str(s.gd_id, m.gd_id);
+      s.stamp_ns = m.stamp_ns;
+      s.slant_m = m.slant_m;
+      s.quality = m.quality;
+      s.seq = m.seq;
+      s.uwb_address = m.uwb_address;
+      dds::copy_str(s.source, m.source);
+      pub_.writer.write(s);
+    }
+  }
+
+ private:
+  std::string drone_id_;
+  uwb::RangeMapper& mapper_;
+  dds::Publication<uavloc_RangeSample> pub_;
+};
+
+void mirror(Health& h, const uwb::StreamStats& stats, const uwb::RangeMapper& mapper,
+            const uwb::DeviceLink& link) {
+  stats.for_each([&](const std::string& name, uint64_t v) { h.counter(name) = v; });
+  h.counter("unknown_address") = mapper.unknown_addresses();
+  h.counter("published") = mapper.mapped();
+  h.set_state(link.state() == uwb::DeviceLink::State::kStreaming ? uavloc_SERVICE_RUNNING
+                                                                 : uavloc_SERVICE_DEGRADED);
+  if (auto e = link.last_error(); !e.empty()) h.error(e);
+}
+
+int run(const Options& o, ShutdownSignal& shutdown) {
+  const auto cfg = config::load(o.common.config_path);
+  const config::Drone& drone = pick_drone(cfg, o.drone);
+  const std::string drone_id = o.drone.empty() ? drone.id() : o.drone;
+
+  uwb::LinkOptions lo;
+  lo.device = o.device.empty() ? drone.uwb_device() : o.device;
+  lo.baud = o.baud > 0 ? o.baud : static_cast<int>(drone.uwb_baud());
+  if (!uwb::is_supported_baud(lo.baud)) {
+    throw std::runtime_error("baud rate " + std::to_string(lo.baud) + " (from the config's drone '" +
+                             drone.id() + "') is not a standard serial rate");
+  }
+  lo.mode = *uwb::parse_mode(o.mode);  // validated by CLI11
+  lo.session.format = lo.mode == uwb::Mode::kShell ? uwb::Format::kLec : uwb::Format::kLines;
+  lo.session.limits.max_distance_m = o.max_distance_m;
+
+  std::map<uint16_t, std::string> gds;
+  for (const auto& gd : cfg.gd()) gds[static_cast<uint16_t>(gd.uwb_address())] = gd.id();
+  const auto latency_ns = static_cast<int64_t>(drone.uwb_latency_ms() * 1e6);
+
+  Service svc(kKind, o.common, cfg, shutdown);
+  uwb::RangeMapper mapper(gds, latency_ns);
+  RangePublisher publisher(svc, drone_id, mapper);
+  uwb::StreamStats stats;
+  uwb::DeviceLink link(lo, SystemClock::instance(), stats,
+                       [&](const uwb::Epoch& e, int64_t arrival_ns) { publisher.on_epoch(e, arrival_ns); });
+  spdlog::info("drone '{}': UWB device {} ({} baud, mode {}), {} GDs, latency {} ms, max {} m",
+               drone_id, lo.device, lo.baud, o.mode, gds.size(), drone.uwb_latency_ms(),
+               o.max_distance_m);
+
+  std::atomic<bool> io_failed{false};
+  std::thread io([&] {
+    try {
+      link.run([&] { return shutdown.requested(); });
+    } catch (const std::exception& e) {
+      spdlog::critical("UWB device thread: {}", e.what());
+      svc.health().error(e.what());
+      io_failed = true;
+      svc.stop();
+    }
+  });
+  // Whatever happens below, the device thread is stopped (and the module left in TLV mode) while
+  // the Service still exists.
+  struct JoinOnExit {
+    ShutdownSignal& s;
+    std::thread& t;
+    ~JoinOnExit() {
+      s.request();
+      if (t.joinable()) t.join();
+    }
+  } join_on_exit{shutdown, io};
+
+  svc.health().set_state(uavloc_SERVICE_DEGRADED);  // until the device streams
+  svc.every(std::chrono::milliseconds(250), [&] { mirror(svc.health(), stats, mapper, link); });
+  const int rc = svc.run();
+  shutdown.request();
+  io.join();
+  mirror(svc.health(), stats, mapper, link);
+  svc.health().set_state(uavloc_SERVICE_STOPPING);
+  spdlog::info("stopped: {} bytes, {} lines, {} ranges, {} published, {} unknown address, "
+               "{} reconnects",
+               stats.bytes.load(), stats.lines.load(), stats.ranges.load(), mapper.mapped(),
+               mapper.unknown_addresses(), stats.reconnects.load());
+  return io_failed ? EXIT_FAILURE : rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ShutdownSignal shutdown;
+  CLI::App app{
+      "uavloc-gateway-uwb: bridges the drone's UWB tag (DecaWave DWM1001, PANS firmware, UART) onto\n"
+      "the RangeSample topic, one sample per anchor (GD) distance.\n"
+      "Shell mode: enters the PANS shell (\"\\r\\r\"), streams 'lec', parses every line; on exit stops the\n"
+      "stream and sends 'quit' so the module is back in TLV mode. A missing or vanished device is\n"
+      "reopened with backoff (100 ms doubling to 2 s). UWB addresses map to GD ids through the station\n"
+      "config's gd list; stamps are arrival time minus the config's drone.uwb_latency_ms."};
+  Options o;
+  add_common_options(app, o.common);
+  app.add_option("--device", o.device,
+                 "Serial device of the tag, e.g. /dev/ttyACM0 or the simulator's pty link "
+                 "(default: the config's drone.uwb_device)");
+  app.add_option("--drone", o.drone, "Drone id in RangeSample (default: the config's first drone)");
+  app.add_option("--baud", o.baud, "Serial baud rate (default: the config's drone.uwb_baud, 115200)")
+      ->check(CLI::Validator(
+          [](std::string& s) {
+            try {
+              return uwb::is_supported_baud(std::stoi(s)) ? std::string() : "not a standard baud rate: " + s;
+            } catch (const std::exception&) {
+              return "not a number: " + s;
+            }
+          },
+          "BAUD"));
+  app.add_option("--mode", o.mode,
+                 "Device protocol: 'shell' = PANS shell, lec streaming; 'lines' = a board that prints "
+                 "'<hex address>,<distance_m>[,<quality>]' lines unprompted")
+      ->check(CLI::IsMember({"shell", "lines"}))
+      ->capture_default_str();
+  app.add_option("--max-distance-m", o.max_distance_m,
+                 "Distances above this are rejected (counted in 'rejected')")
+      ->check(CLI::Range(0.1, 10000.0))
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  setup_logging(o.common.log_level, kKind);
+  return run_main(kKind, [&] { return run(o, shutdown); });
+}

@@ -1,0 +1,117 @@
+// The simulated tag on its own, driven through its pty exactly as a host would.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "test_helpers.hpp"
+#include "uavloc/uwb/serial_port.hpp"
+#include "uwb_tag.hpp"
+
+namespace uavloc::uwb {
+namespace {
+
+using sim::AnchorRange;
+using sim::ShellTag;
+using testing::contains;
+using testing::read_until;
+using testing::temp_link;
+
+TEST(FormatLec, WritesUppercaseHexAndTwoDecimals) {
+  EXPECT_EQ(sim::format_lec({{0x1A01, 3.14159}, {0x00ab, 12.5}}),
+            "DIST,2,AN0,1A01,0.00,0.00,0.00,3.14,AN1,00AB,0.00,0.00,0.00,12.50\r\n");
+  EXPECT_EQ(sim::format_lec({}), "DIST,0\r\n");
+}
+
+TEST(FormatLec, KeepsAtMostFourAnchors) {
+  const std::string s = sim::format_lec({{1, 1.0}, {2, 2.0}, {3, 3.0}, {4, 4.0}, {5, 5.0}});
+  EXPECT_EQ(s.substr(0, 7), "DIST,4,");
+  EXPECT_TRUE(contains(s, ",AN3,0004,"));
+  EXPECT_FALSE(contains(s, "0005"));
+}
+
+TEST(ShellTag, PublishesTheSlaveAsASymlinkAndRemovesIt) {
+  const std::string link = temp_link("link");
+  std::string slave;
+  {
+    ShellTag tag(link);
+    slave = tag.slave_path();
+    char buf[256] = {};
+    ASSERT_GT(::readlink(link.c_str(), buf, sizeof buf - 1), 0);
+    EXPECT_EQ(std::string(buf), slave);
+    EXPECT_EQ(tag.link_path(), link);
+  }
+  struct stat st {};
+  EXPECT_NE(::lstat(link.c_str(), &st), 0);
+}
+
+TEST(ShellTag, ReplacesAStaleLinkButNeverARegularFile) {
+  const std::string link = temp_link("stale");
+  ASSERT_EQ(::symlink("/nonexistent/pts", link.c_str()), 0);
+  {
+    ShellTag tag(link);
+    char buf[256] = {};
+    ASSERT_GT(::readlink(link.c_str(), buf, sizeof buf - 1), 0);
+    EXPECT_EQ(std::string(buf), tag.slave_path());
+  }
+  const std::string file = temp_link("file");
+  std::ofstream(file) << "keep me";
+  EXPECT_THROW(ShellTag tag(file), std::runtime_error);
+  std::ifstream in(file);
+  std::string content;
+  std::getline(in, content);
+  EXPECT_EQ(content, "keep me");
+  ::unlink(file.c_str());
+}
+
+TEST(ShellTag, BehavesLikeThePansShell) {
+  const std::string link = temp_link("shell");
+  ShellTag tag(link);
+  std::string err;
+  auto host = SerialPort::open(link, 115200, &err);
+  ASSERT_TRUE(host) << err;
+  const int fd = host->fd();
+  EXPECT_FALSE(tag.in_shell());
+
+  // TLV mode: CRs separated by other bytes do nothing; two CRs in a row enter the shell.
+  ASSERT_TRUE(write_all(fd, "x\rx\rx"));
+  ASSERT_TRUE(write_all(fd, "\r\r"));
+  ASSERT_TRUE(write_all(fd, "help\r"));
+  const std::string banner = read_until(fd, &tag, [](const std::string& s) {
+    return contains(s, "help\r\n") && s.size() >= 5 && s.substr(s.size() - 5) == "dwm> ";
+  });
+  EXPECT_EQ(banner.rfind("DWM1001 TWR Real Time Location System\r\n", 0), 0u) << banner;
+  EXPECT_TRUE(contains(banner, "Help      :  ? or help\r\n\r\ndwm> help\r\n")) << banner;
+  EXPECT_EQ(banner.find("DWM1001", 1), std::string::npos) << "banner printed twice";
+  EXPECT_TRUE(tag.in_shell());
+  EXPECT_FALSE(tag.streaming());
+
+  // lec: echo, prompt, then streaming.
+  ASSERT_TRUE(write_all(fd, "lec\r"));
+  const std::string echo = read_until(fd, &tag, [&](const std::string& s) { return s == "lec\r\ndwm> "; });
+  EXPECT_EQ(echo, "lec\r\ndwm> ");
+  EXPECT_TRUE(tag.streaming());
+  tag.emit_epoch({{0x1A01, 3.44}, {0x1A02, 7.0}});
+  const std::string line = read_until(fd, &tag, [](const std::string& s) { return contains(s, "\r\n"); });
+  EXPECT_EQ(line, "DIST,2,AN0,1A01,0.00,0.00,0.00,3.44,AN1,1A02,0.00,0.00,0.00,7.00\r\n");
+  EXPECT_EQ(tag.lines_written(), 1u);
+
+  // Enter stops the stream; epochs are then dropped silently.
+  ASSERT_TRUE(write_all(fd, "\r"));
+  EXPECT_EQ(read_until(fd, &tag, [](const std::string& s) { return s == "dwm> "; }), "dwm> ");
+  EXPECT_FALSE(tag.streaming());
+  tag.emit_epoch({{0x1A01, 3.44}});
+  EXPECT_EQ(tag.lines_written(), 1u);
+
+  // Unknown commands are answered; quit returns to TLV mode.
+  ASSERT_TRUE(write_all(fd, "les\r"));
+  EXPECT_TRUE(contains(read_until(fd, &tag, [](const std::string& s) { return contains(s, "dwm> "); }),
+                       "unknown command"));
+  ASSERT_TRUE(write_all(fd, "quit\r"));
+  EXPECT_EQ(read_until(fd, &tag, [](const std::string& s) { return s == "quit\r\n"; }), "quit\r\n");
+  EXPECT_FALSE(tag.in_shell());
+}
+
+}  // namespace
+}  // namespace uavloc::uwb

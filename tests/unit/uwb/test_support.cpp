@@ -1,0 +1,111 @@
+// Pure helpers: rate-limited reporting, reconnect backoff, address mapping, counter names.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "uavloc/runtime/clock.hpp"
+#include "uavloc/uwb/device_link.hpp"
+#include "uavloc/uwb/range_mapper.hpp"
+#include "uavloc/uwb/serial_port.hpp"
+#include "uavloc/uwb/session.hpp"
+
+namespace uavloc::uwb {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(RateLimiter, OnePerPeriodPerKeyWithTheCount) {
+  FakeClock clock;
+  RateLimiter lim(kNsPerSec);
+  EXPECT_EQ(lim.hit(0, clock.now_ns()), 1u);  // first occurrence reported at once
+  EXPECT_EQ(lim.hit(0, clock.now_ns()), 0u);
+  EXPECT_EQ(lim.hit(1, clock.now_ns()), 1u);  // other keys are independent
+  clock.advance(500ms);
+  EXPECT_EQ(lim.hit(0, clock.now_ns()), 0u);
+  clock.advance(500ms);
+  EXPECT_EQ(lim.hit(0, clock.now_ns()), 3u);  // the two suppressed ones and this one
+  EXPECT_EQ(lim.hit(0, clock.now_ns()), 0u);
+}
+
+TEST(Backoff, DoublesUpToTheCapAndResets) {
+  Backoff b(100ms, 2000ms);
+  std::vector<long> got;
+  for (int i = 0; i < 7; ++i) got.push_back(static_cast<long>(b.next().count()));
+  EXPECT_EQ(got, (std::vector<long>{100, 200, 400, 800, 1600, 2000, 2000}));
+  b.reset();
+  EXPECT_EQ(b.next(), 100ms);
+}
+
+TEST(RangeMapper, MapsKnownAddressesStampsAndSequences) {
+  RangeMapper m({{0x1A01, "GD1"}, {0x1A02, "GD2"}}, 25'000'000);
+  Epoch e;
+  e.format = Format::kLec;
+  e.ranges = {{0x1A01, 3.44, {}}, {0x7777, 1.0, {}}, {0x1A02, 5.5, {}}};
+  const auto out = m.map(e, 1'000'000'000);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].gd_id, "GD1");
+  EXPECT_EQ(out[0].stamp_ns, 975'000'000);
+  EXPECT_DOUBLE_EQ(out[0].slant_m, 3.44);
+  EXPECT_EQ(out[0].quality, 100);  // lec carries no quality
+  EXPECT_EQ(out[0].seq, 0u);
+  EXPECT_EQ(out[0].uwb_address, 0x1A01);
+  EXPECT_EQ(out[0].source, "lec");
+  EXPECT_EQ(out[1].gd_id, "GD2");
+  EXPECT_EQ(out[1].seq, 1u);
+  EXPECT_EQ(m.unknown_addresses(), 1u);
+
+  Epoch lines;
+  lines.format = Format::kLines;
+  lines.ranges = {{0x1A02, 2.0, 40}};
+  const auto more = m.map(lines, 2'000'000'000);
+  ASSERT_EQ(more.size(), 1u);
+  EXPECT_EQ(more[0].seq, 2u);  // counts every mapped sample, across epochs
+  EXPECT_EQ(more[0].quality, 40);
+  EXPECT_EQ(more[0].source, "lines");
+  EXPECT_EQ(m.mapped(), 3u);
+}
+
+TEST(StreamStats, CounterNamesAreStableAndUnique) {
+  StreamStats s;
+  s.parse[static_cast<size_t>(ParseError::kGlued)] = 3;
+  s.reconnects = 2;
+  std::set<std::string> names;
+  std::map<std::string, uint64_t> values;
+  s.for_each([&](const std::string& n, uint64_t v) {
+    EXPECT_TRUE(names.insert(n).second) << n;
+    EXPECT_LE(n.size(), 31u) << n;  // ServiceHealth counter names are string<31>
+    values[n] = v;
+  });
+  for (const char* n : {"bytes", "lines", "ranges", "rejected", "reconnects", "parse_truncated",
+                        "parse_glued", "parse_bad_number", "parse_bad_count", "parse_not_a_record"}) {
+    EXPECT_TRUE(names.count(n)) << n;
+  }
+  EXPECT_EQ(values["parse_glued"], 3u);
+  EXPECT_EQ(values["reconnects"], 2u);
+  // With the gateway's own counters and the runtime's, still within the IDL bound of 32.
+  EXPECT_LE(names.size() + 2, 32u);
+}
+
+TEST(Modes, NamesRoundTrip) {
+  EXPECT_EQ(parse_mode("shell"), Mode::kShell);
+  EXPECT_EQ(parse_mode("lines"), Mode::kLines);
+  EXPECT_FALSE(parse_mode("tlv"));
+  EXPECT_EQ(to_string(Mode::kShell), "shell");
+}
+
+TEST(SerialPort, ReportsAMissingDeviceAndBadBauds) {
+  std::string err;
+  EXPECT_FALSE(SerialPort::open("/nonexistent/ttyUWB", 115200, &err));
+  EXPECT_NE(err.find("/nonexistent/ttyUWB"), std::string::npos);
+  EXPECT_NE(err.find("No such file"), std::string::npos);
+  EXPECT_FALSE(SerialPort::open("/dev/null", 115200, &err));  // not a terminal
+  EXPECT_NE(err.find("not a serial device"), std::string::npos);
+  EXPECT_FALSE(SerialPort::open("/dev/null", 12345, &err));
+  EXPECT_NE(err.find("unsupported baud"), std::string::npos);
+  EXPECT_TRUE(is_supported_baud(115200));
+  EXPECT_TRUE(is_supported_baud(921600));
+  EXPECT_FALSE(is_supported_baud(0));
+}
+
+}  // namespace
+}  // namespace uavloc::uwb
