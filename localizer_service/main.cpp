@@ -91,6 +91,7 @@ loc::LocalizerParams params_of(const uavloc::config::StationConfig& cfg, const O
   p.association.pending_timeout_s = opt.pending_timeout_s;
   p.algorithm.min_ground_distance_m = l.min_ground_distance_m();
   p.algorithm.eps_s_m = cfg.error_model().eps_s_m();
+  p.algorithm.gamma_d_m = uavloc::config::gamma_d_m(cfg);  // until MissionState says otherwise
   p.provisional_period_s = l.provisional_period_s();
   p.final_grace_s = l.final_grace_s();
   p.algorithms = opt.algorithms;
@@ -177,6 +178,8 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
             warned_mission = true;
             return;
           }
+          // The flown mission's accuracies (its altitude may differ from the config's).
+          localizer.set_rolling_accuracy(s.data.gamma_d_m);
           const bool done = s.data.phase == uavloc_PHASE_DONE;
           if (done != localizer.mission_done()) {
             if (done) {

@@ -212,7 +212,9 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
   }
   Estimate e;
   e.xy_m = gn.xy_m;
-  e.cov_m2 = sigma2 * JtJ.inverse();
+  // Rolling error: per-axis sigma of a 2-D Gaussian within gamma_d 95 % of the time.
+  const double sigma_roll = params.gamma_d_m / std::sqrt(-2.0 * std::log(0.05));
+  e.cov_m2 = sigma2 * JtJ.inverse() + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> cov_eig(e.cov_m2);
   e.bound_m = std::sqrt(kChi2_2dof_95 * std::max(0.0, cov_eig.eigenvalues()(1)));
   e.measurements_used = n;

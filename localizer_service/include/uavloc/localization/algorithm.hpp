@@ -19,6 +19,10 @@ struct AlgorithmParams {
   double gd_height_m = 1;              // z of the GD's antenna (known, from the station config)
   double min_ground_distance_m = 5;    // d_min: measurements with ground distance below are dropped
   double eps_s_m = 0.10;               // instrumental (UWB) accuracy: floors the fitted sigma
+  // Rolling (GPS) accuracy, 95 %: the drone's reported position drifts slowly (tens of seconds),
+  // so its error is an offset common to many waypoints that no fit can average away or see in
+  // its residuals. Covariances add it as an isotropic term of its per-axis sigma.
+  double gamma_d_m = 0;
   // Degenerate geometry: the waypoints' ground projections are (nearly) collinear when their RMS
   // spread across their principal axis is below min_spread_m, or below min_spread_ratio times the
   // spread along it. A GD heard from one vertical scan is then mirror-ambiguous.

@@ -62,6 +62,8 @@ class Localizer {
   void add_pose(const std::string& drone_id, const Pose& pose);
   void add_range(const Range& range);
   void set_mission_done(bool done);
+  // The mission's rolling accuracy (MissionState.gamma_d_m) for the algorithms' covariances.
+  void set_rolling_accuracy(double gamma_d_m) { params_.algorithm.gamma_d_m = gamma_d_m; }
 
   // Expires pending ranges and returns the estimates due now. Call often (e.g. every 100 ms and
   // after each batch of samples); it does the rate limiting itself.
