@@ -22,6 +22,14 @@ foreach(module runtime uwb mavlink localization field_sim dashboard)
   endif()
 endforeach()
 
+# Fuzz harnesses (libFuzzer, built only when the C++ compiler is clang): tests/fuzz/<module>/.
+file(GLOB _fuzz_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*)
+foreach(dir ${_fuzz_dirs})
+  if(EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/CMakeLists.txt)
   add_subdirectory(multiprocess)
 endif()
