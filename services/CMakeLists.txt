@@ -18,3 +18,4 @@ target_link_libraries(uavloc_runtime
 
 add_subdirectory(field_sim)
 add_subdirectory(survey)
+add_subdirectory(health_check)

@@ -1,0 +1,133 @@
+# The simulated field as containers: two "hosts" modelled by networks, joined by a radio link.
+#   drone network:   field-sim (the simulated autopilot + UWB tag), gateway-mavlink, gateway-uwb
+#   station network: survey, localizer, dashboard
+#   radio network:   every DDS participant; DDS runs here only (deploy/compose/dds/container.xml),
+#                    with fixed addresses and unicast discovery, so `docker network disconnect` of
+#                    a drone container from "radio" is the radio link going down.
+# The simulated tag's pseudo-terminal is bridged from field-sim to gateway-uwb over TCP with socat
+# (as ser2net does for a remote serial port). Images: `deploy/uavloc images`.
+#
+#   UAVLOC_OUT=/tmp/out docker-compose -f deploy/compose/sim.yml up
+# writes the final report to $UAVLOC_OUT/report.json (default ./out next to this file).
+version: "2.4"
+
+x-dds: &dds
+  CYCLONEDDS_URI: >-
+    file:///etc/uavloc/dds/container.xml,<Discovery><Peers><Peer address="172.30.77.10"/><Peer
+    address="172.30.77.11"/><Peer address="172.30.77.12"/><Peer address="172.30.77.20"/><Peer
+    address="172.30.77.21"/><Peer address="172.30.77.22"/><Peer address="172.30.77.23"/></Peers></Discovery>
+  UAVLOC_DDS_NET: 172.30.77.0
+
+x-service: &service
+  image: uavloc:latest
+  init: false          # every uavloc executable handles SIGTERM itself as PID 1
+  stop_signal: SIGTERM
+  stop_grace_period: 5s
+  environment: *dds
+
+x-healthcheck: &healthcheck
+  interval: 5s
+  timeout: 8s
+  retries: 3
+  start_period: 5s
+
+services:
+  field-sim:
+    <<: *service
+    hostname: field-sim
+    restart: "no"      # exits 0 after landing
+    command:
+      - sh
+      - -c
+      - |
+        uavloc-field-sim --seed "$${UAVLOC_SEED:-1}" --speed "$${UAVLOC_SPEED:-4}" --start-timeout 300 \
+          --mavlink-url udpout://gateway-mavlink:14550 --uwb-link /run/uwb0 & sim=$$!
+        trap 'kill -TERM $$sim' TERM INT
+        while [ ! -e /run/uwb0 ] && kill -0 $$sim 2>/dev/null; do sleep 0.1; done
+        socat tcp-listen:4001,reuseaddr,fork file:/run/uwb0,raw,echo=0 & bridge=$$!
+        wait $$sim; status=$$?
+        kill $$bridge 2>/dev/null
+        exit $$status
+    environment:
+      <<: *dds
+      UAVLOC_SEED: ${UAVLOC_SEED:-1}
+      UAVLOC_SPEED: ${UAVLOC_SPEED:-4}
+    networks:
+      drone: {}
+      radio: {ipv4_address: 172.30.77.10}
+
+  gateway-mavlink:
+    <<: *service
+    hostname: gateway-mavlink
+    restart: on-failure
+    command: ["uavloc-gateway-mavlink", "--url", "udpin://0.0.0.0:14550"]
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "uavloc-health", "--kind", "gateway-mavlink", "--allow-degraded"]
+    networks:
+      drone: {}
+      radio: {ipv4_address: 172.30.77.11}
+
+  gateway-uwb:
+    <<: *service
+    hostname: gateway-uwb
+    restart: on-failure
+    # socat makes the local serial device (a pty) and connects it to the simulated tag.
+    command:
+      - sh
+      - -c
+      - |
+        socat pty,link=/run/uwb0,raw,echo=0 tcp:field-sim:4001,forever,interval=0.5 &
+        exec uavloc-gateway-uwb --device /run/uwb0
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "uavloc-health", "--kind", "gateway-uwb", "--allow-degraded"]
+    networks:
+      drone: {}
+      radio: {ipv4_address: 172.30.77.12}
+
+  survey:
+    <<: *service
+    hostname: survey
+    restart: on-failure
+    command: ["uavloc-survey"]
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "uavloc-health", "--kind", "survey"]
+    networks:
+      station: {}
+      radio: {ipv4_address: 172.30.77.20}
+
+  localizer:
+    <<: *service
+    hostname: localizer
+    restart: on-failure   # a SIGKILLed localizer comes back and rebuilds from transient-local history
+    command: ["uavloc-localizer"]
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "uavloc-health", "--kind", "localizer"]
+    networks:
+      station: {}
+      radio: {ipv4_address: 172.30.77.21}
+
+  dashboard:
+    <<: *service
+    hostname: dashboard
+    restart: "no"
+    command: ["uavloc-dashboard", "--until-complete", "--timeout", "900", "--json", "/out/report.json"]
+    volumes:
+      - ${UAVLOC_OUT:-./out}:/out
+    depends_on:
+      survey: {condition: service_healthy}
+      localizer: {condition: service_healthy}
+    networks:
+      station: {}
+      radio: {ipv4_address: 172.30.77.23}
+
+networks:
+  drone:
+    ipam: {config: [{subnet: 172.30.76.0/24}]}
+  radio:
+    ipam: {config: [{subnet: 172.30.77.0/24}]}
+  station:
+    ipam: {config: [{subnet: 172.30.78.0/24}]}
