@@ -71,6 +71,7 @@ CTX=$(mktemp -d /tmp/uavloc-image.XXXXXX)
 trap 'rm -rf "$CTX"' EXIT
 mkdir -p "$CTX/bin" "$CTX/etc"
 cp -p "$BIN"/uavloc-* "$CTX/bin/"
+strip --strip-debug "$CTX"/bin/* 2>/dev/null || true  # debug info stays in the host build
 cp -rp "$ROOT/deploy/config" "$CTX/etc/config"
 cp -rp "$ROOT/deploy/compose/dds" "$CTX/etc/dds"
 cat >"$CTX/Dockerfile" <<DOCKERFILE

@@ -14,6 +14,10 @@
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>9</MaxAutoParticipantIndex>
+      <!-- A radio link may drop for tens of seconds in the field: keep remote participants (and
+           the reliable writers' per-reader state) across such an outage instead of expiring them
+           after Cyclone's default 10 s and rediscovering from scratch. -->
+      <LeaseDuration>60 s</LeaseDuration>
     </Discovery>
   </Domain>
 </CycloneDDS>

@@ -1,0 +1,56 @@
+# The real field station, drone side: runs on the drone's Raspberry Pi (same Debian release as the
+# image; build the images there or `docker save | ssh pi docker load`). The gateways use the host's
+# network (the radio / Wi-Fi link to the station) and the real devices:
+#
+#   UAVLOC_UWB_DEVICE=/dev/serial/by-id/usb-SEGGER_J-Link_000760000000-if00 \
+#   UAVLOC_MAVLINK_URL=serial:///dev/ttyAMA0:921600 \
+#   UAVLOC_DDS_NET=192.168.10.0 UAVLOC_STATION_HOST=192.168.10.2 \
+#   docker-compose -f deploy/compose/drone.yml up -d
+#
+# UAVLOC_DDS_NET: network address (host part zero) of the interface DDS must use;
+# UAVLOC_STATION_HOST: the station laptop's address on it (unicast discovery peer).
+# UAVLOC_CONFIG: the station config, mounted read-only (default: the image's paper testbed).
+version: "2.4"
+
+x-env: &env
+  # Cyclone expands ${UAVLOC_STATION_HOST} itself, from the container's environment.
+  CYCLONEDDS_URI: >-
+    file:///etc/uavloc/dds/container.xml,<Discovery><Peers><Peer address="127.0.0.1"/><Peer
+    address="$${UAVLOC_STATION_HOST}"/></Peers></Discovery>
+  UAVLOC_DDS_NET: ${UAVLOC_DDS_NET:?set UAVLOC_DDS_NET to the radio network address, e.g. 192.168.10.0}
+  UAVLOC_STATION_HOST: ${UAVLOC_STATION_HOST:?set UAVLOC_STATION_HOST to the station laptop address}
+  UAVLOC_CONFIG_ARG: ${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}
+
+x-service: &service
+  image: uavloc:latest
+  network_mode: host
+  restart: unless-stopped
+  stop_signal: SIGTERM
+  stop_grace_period: 5s
+  volumes:
+    - ${UAVLOC_CONFIG:-/dev/null}:/etc/uavloc/site.pbtxt:ro
+
+services:
+  gateway-mavlink:
+    <<: *service
+    command: ["sh", "-c", "exec uavloc-gateway-mavlink --url \"$${UAVLOC_MAVLINK_URL}\" $${UAVLOC_CONFIG_ARG}"]
+    environment:
+      <<: *env
+      UAVLOC_MAVLINK_URL: ${UAVLOC_MAVLINK_URL:-udpin://0.0.0.0:14550}
+    devices:
+      - ${UAVLOC_MAVLINK_DEVICE:-/dev/null}:${UAVLOC_MAVLINK_DEVICE:-/dev/null}
+    healthcheck:
+      test: ["CMD", "uavloc-health", "--kind", "gateway-mavlink", "--allow-degraded"]
+      interval: 10s
+      timeout: 8s
+
+  gateway-uwb:
+    <<: *service
+    command: ["sh", "-c", "exec uavloc-gateway-uwb --device /dev/ttyUWB0 $${UAVLOC_CONFIG_ARG}"]
+    environment: *env
+    devices:
+      - ${UAVLOC_UWB_DEVICE:-/dev/ttyACM0}:/dev/ttyUWB0
+    healthcheck:
+      test: ["CMD", "uavloc-health", "--kind", "gateway-uwb", "--allow-degraded"]
+      interval: 10s
+      timeout: 8s

@@ -1,0 +1,52 @@
+# The real field station, station side: the ground-station laptop. Survey, localizer and the
+# dashboard on the host's network; DDS unicast peers: the drone's Raspberry Pi.
+#
+#   UAVLOC_DDS_NET=192.168.10.0 UAVLOC_DRONE_HOST=192.168.10.3 UAVLOC_CONFIG=$PWD/site.pbtxt \
+#   docker-compose -f deploy/compose/station.yml up -d
+#   docker-compose -f deploy/compose/station.yml run --rm dashboard     # the live view
+#
+# The final report lands in $UAVLOC_OUT (default ./out).
+version: "2.4"
+
+x-env: &env
+  CYCLONEDDS_URI: >-
+    file:///etc/uavloc/dds/container.xml,<Discovery><Peers><Peer address="127.0.0.1"/><Peer
+    address="$${UAVLOC_DRONE_HOST}"/></Peers></Discovery>
+  UAVLOC_DDS_NET: ${UAVLOC_DDS_NET:?set UAVLOC_DDS_NET to the radio network address, e.g. 192.168.10.0}
+  UAVLOC_DRONE_HOST: ${UAVLOC_DRONE_HOST:?set UAVLOC_DRONE_HOST to the drone's address}
+  UAVLOC_CONFIG_ARG: ${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}
+
+x-service: &service
+  image: uavloc:latest
+  network_mode: host
+  restart: unless-stopped
+  stop_signal: SIGTERM
+  stop_grace_period: 5s
+  environment: *env
+  volumes:
+    - ${UAVLOC_CONFIG:-/dev/null}:/etc/uavloc/site.pbtxt:ro
+    - ${UAVLOC_OUT:-./out}:/out
+
+services:
+  survey:
+    <<: *service
+    command: ["sh", "-c", "exec uavloc-survey $${UAVLOC_CONFIG_ARG}"]
+    healthcheck:
+      test: ["CMD", "uavloc-health", "--kind", "survey"]
+      interval: 10s
+      timeout: 8s
+
+  localizer:
+    <<: *service
+    command: ["sh", "-c", "exec uavloc-localizer $${UAVLOC_CONFIG_ARG}"]
+    healthcheck:
+      test: ["CMD", "uavloc-health", "--kind", "localizer"]
+      interval: 10s
+      timeout: 8s
+
+  dashboard:
+    <<: *service
+    restart: "no"
+    tty: true
+    stdin_open: true
+    command: ["sh", "-c", "exec uavloc-dashboard $${UAVLOC_CONFIG_ARG} --json /out/report.json"]

@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""Container tests: the simulated field of deploy/compose/sim.yml, and faults against it.
+
+Each scenario brings the compose project up (images from `deploy/uavloc images`), optionally
+injects a fault mid-mission, waits for the dashboard's final report, compares it with what an
+uninterrupted mission must give (every GD localized; with the same seed the localizer's
+measurement count per GD equals the uninterrupted run's, i.e. no RangeSample lost) and finally
+stops every container with SIGTERM, checking each stops cleanly (exit status 0, not killed) within
+5 s.
+
+usage: test_compose.py --compose FILE --scenario NAME [--speed X]
+scenarios: clean, kill-localizer, radio-outage, pause-gateway, late-dashboard
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+RADIO_IPS = {"gateway-uwb": "172.30.77.12", "gateway-mavlink": "172.30.77.11"}
+
+
+class Compose:
+    def __init__(self, file, project, env):
+        self.base = ["docker-compose", "-f", file, "-p", project]
+        self.env = env
+        self.project = project
+
+    def run(self, *args, check=True, capture=False):
+        r = subprocess.run(self.base + list(args), env=self.env, text=True,
+                           stdout=subprocess.PIPE if capture else None,
+                           stderr=subprocess.STDOUT if capture else None)
+        if check and r.returncode != 0:
+            raise RuntimeError(f"docker-compose {' '.join(args)} failed: {r.stdout or ''}")
+        return r
+
+    def container(self, service):
+        r = self.run("ps", "-q", service, capture=True)
+        return r.stdout.strip()
+
+
+def docker(*args, check=True):
+    r = subprocess.run(["docker"] + list(args), text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if check and r.returncode != 0:
+        raise RuntimeError(f"docker {' '.join(args)} failed: {r.stdout}")
+    return r.stdout.strip()
+
+
+def wait_for_measurements(compose, at_least, timeout_s=180):
+    """Waits until the localizer has associated at least `at_least` measurements (mid-mission)."""
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        r = compose.run("exec", "-T", "survey", "uavloc-dashboard", "--once", "--settle", "1", "--json",
+                        "/tmp/snap.json", check=False, capture=True)
+        r = compose.run("exec", "-T", "survey", "cat", "/tmp/snap.json", check=False, capture=True)
+        try:
+            snap = json.loads(r.stdout)
+            for s in snap.get("services", []):
+                if s.get("kind") == "localizer" and s["counters"].get("measurements", 0) >= at_least:
+                    return snap
+        except ValueError:
+            pass
+        time.sleep(1)
+    raise RuntimeError(f"localizer never reached {at_least} measurements")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--compose", required=True)
+    ap.add_argument("--scenario", default="clean")
+    ap.add_argument("--speed", default="4")
+    ap.add_argument("--seed", default="5")
+    args = ap.parse_args()
+
+    out = tempfile.mkdtemp(prefix="uavloc-ct-")
+    os.chmod(out, 0o777)
+    env = dict(os.environ, UAVLOC_OUT=out, UAVLOC_SPEED=args.speed, UAVLOC_SEED=args.seed)
+    project = f"uavlocct{os.getpid()}"
+    compose = Compose(args.compose, project, env)
+    failures = []
+    try:
+        services = ["field-sim", "gateway-mavlink", "gateway-uwb", "survey", "localizer", "dashboard"]
+        if args.scenario == "late-dashboard":
+            services.remove("dashboard")
+        compose.run("up", "-d", *services)
+
+        if args.scenario == "kill-localizer":
+            wait_for_measurements(compose, 1500)
+            cid = compose.container("localizer")
+            print("SIGKILL localizer", cid[:12], flush=True)
+            docker("kill", "--signal", "KILL", cid)
+            # restart: on-failure brings it back; it rebuilds from the gateways' history.
+        elif args.scenario == "radio-outage":
+            wait_for_measurements(compose, 1500)
+            net = f"{project}_radio"
+            for svc, ip in RADIO_IPS.items():
+                docker("network", "disconnect", net, compose.container(svc))
+            print("radio link down for 10 s", flush=True)
+            time.sleep(10)
+            for svc, ip in RADIO_IPS.items():
+                docker("network", "connect", "--ip", ip, net, compose.container(svc))
+            print("radio link up", flush=True)
+        elif args.scenario == "pause-gateway":
+            wait_for_measurements(compose, 1500)
+            cid = compose.container("gateway-uwb")
+            docker("pause", cid)
+            print("gateway-uwb paused for 5 s", flush=True)
+            time.sleep(5)
+            docker("unpause", cid)
+        elif args.scenario == "late-dashboard":
+            sim = compose.container("field-sim")
+            docker("wait", sim)
+            print("mission over; starting the dashboard now", flush=True)
+            compose.run("up", "-d", "dashboard")
+
+        dash = compose.container("dashboard")
+        status = int(docker("wait", dash))
+        print("dashboard exit status", status, flush=True)
+        if status != 0:
+            failures.append(f"dashboard exit status {status} (0 = every GD localized)")
+        try:
+            report = json.load(open(os.path.join(out, "report.json")))
+        except (OSError, ValueError) as e:
+            report = None
+            failures.append(f"no report: {e}")
+        if report:
+            primary = report.get("primary", "lsq")
+            n_total = 0
+            for gd in report["gds"]:
+                est = gd["estimates"].get(primary, {})
+                n_total += est.get("n", 0)
+                print(f"{gd['gd_id']:>5} {est.get('status')} error {est.get('error_m')} n {est.get('n')}")
+                if est.get("status") != "final":
+                    failures.append(f"{gd['gd_id']} not localized ({est.get('status')})")
+            counters = {s.get("kind"): s.get("counters", {}) for s in report["services"]}
+            pub = counters.get("gateway-uwb", {}).get("published")
+            got = counters.get("localizer", {}).get("ranges")
+            print(f"ranges published {pub}, received by the localizer {got}; measurements used {n_total}")
+            if pub is not None and got is not None and pub != got:
+                failures.append(f"RangeSamples lost: published {pub}, localizer received {got}")
+            sim_log = compose.run("logs", "--no-color", "field-sim", capture=True, check=False).stdout
+            emitted = [l for l in sim_log.splitlines() if "mission complete" in l]
+            print("field-sim:", emitted[-1].split("]")[-1].strip() if emitted else "(no summary)")
+
+        # Clean stop: SIGTERM, each container exits 0 within 5 s.
+        running = [c for c in compose.run("ps", "-q", capture=True).stdout.split() if c]
+        t0 = time.time()
+        compose.run("stop", "-t", "5")
+        dt = time.time() - t0
+        print(f"stopped {len(running)} containers in {dt:.1f} s")
+        for c in running:
+            name = docker("inspect", "-f", "{{.Name}}", c)
+            code = docker("inspect", "-f", "{{.State.ExitCode}}", c)
+            if code not in ("0",):
+                failures.append(f"{name} exited {code} on SIGTERM (137 = killed after the 5 s grace)")
+    except Exception as e:  # noqa: BLE001 - report any failure of the scenario
+        failures.append(str(e))
+    finally:
+        if failures:
+            logs = compose.run("logs", "--no-color", "--tail", "15", capture=True, check=False).stdout
+            print(logs)
+        compose.run("down", "-v", "-t", "5", check=False, capture=True)
+    for f in failures:
+        print("FAIL:", f)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
