@@ -30,6 +30,17 @@ foreach(dir ${_fuzz_dirs})
   endif()
 endforeach()
 
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/interop/CMakeLists.txt)
+  add_subdirectory(interop)
+endif()
+
+# Benchmarks (print figures, not tests).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/CMakeLists.txt)
   add_subdirectory(multiprocess)
 endif()
+
+add_subdirectory(containers)

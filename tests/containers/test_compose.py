@@ -74,6 +74,11 @@ def main():
     ap.add_argument("--seed", default="5")
     args = ap.parse_args()
 
+    if subprocess.run(["docker", "image", "inspect", "uavloc:latest"], stdout=subprocess.DEVNULL,
+                      stderr=subprocess.DEVNULL).returncode != 0:
+        print("SKIP: no Docker engine or no uavloc:latest image (build it with: deploy/uavloc images)")
+        return 77
+
     out = tempfile.mkdtemp(prefix="uavloc-ct-")
     os.chmod(out, 0o777)
     env = dict(os.environ, UAVLOC_OUT=out, UAVLOC_SPEED=args.speed, UAVLOC_SEED=args.seed)
@@ -89,9 +94,16 @@ def main():
         if args.scenario == "kill-localizer":
             wait_for_measurements(compose, 1500)
             cid = compose.container("localizer")
-            print("SIGKILL localizer", cid[:12], flush=True)
-            docker("kill", "--signal", "KILL", cid)
+            # SIGKILL from the host, as a crash (the OOM killer, a segfault): `docker kill` would
+            # count as a manual stop, which restart policies ignore.
+            pid = int(docker("inspect", "-f", "{{.State.Pid}}", cid))
+            print(f"SIGKILL localizer {cid[:12]} (pid {pid})", flush=True)
+            os.kill(pid, 9)
             # restart: on-failure brings it back; it rebuilds from the gateways' history.
+            deadline = time.time() + 60
+            while time.time() < deadline and docker("inspect", "-f", "{{.RestartCount}}", cid) == "0":
+                time.sleep(0.5)
+            print("localizer restarted:", docker("inspect", "-f", "{{.RestartCount}}", cid), "time(s)", flush=True)
         elif args.scenario == "radio-outage":
             wait_for_measurements(compose, 1500)
             net = f"{project}_radio"
@@ -143,6 +155,22 @@ def main():
             sim_log = compose.run("logs", "--no-color", "field-sim", capture=True, check=False).stdout
             emitted = [l for l in sim_log.splitlines() if "mission complete" in l]
             print("field-sim:", emitted[-1].split("]")[-1].strip() if emitted else "(no summary)")
+            # The uninterrupted reference: every range the simulated tag emitted reaches the localizer.
+            if not emitted:
+                failures.append("field-sim did not complete its mission")
+            elif pub is None or got is None:
+                failures.append("no ServiceHealth counters from gateway-uwb or localizer in the report")
+            else:
+                sent = int(emitted[-1].split(",")[-1].split()[0])
+                if args.scenario == "pause-gateway":
+                    # A paused gateway reads nothing: the tag's output backs up and overflows, as a
+                    # UART does on a stalled host. Those ranges never enter DDS; everything the
+                    # gateway did publish must still arrive.
+                    print(f"lost at the device while paused: {sent - pub} of {sent} ranges")
+                    if not 0 < pub <= sent:
+                        failures.append(f"gateway published {pub} of {sent} ranges")
+                elif got != sent:
+                    failures.append(f"the tag emitted {sent} ranges, the localizer received {got}")
 
         # Clean stop: SIGTERM, each container exits 0 within 5 s.
         running = [c for c in compose.run("ps", "-q", capture=True).stdout.split() if c]

@@ -40,11 +40,13 @@ inline dds::Qos state() {
 // is NOT_ALIVE to readers after this long.
 inline constexpr std::chrono::milliseconds kHealthLease{3000};
 
-// ServiceHealth: reliable, keep-last 1, automatic liveliness with a lease.
+// ServiceHealth: reliable, keep-last 1, automatic liveliness with a lease. Transient-local so a
+// dashboard that joins late sees every live service's latest counters at once (a dead writer's
+// sample is not kept: there is no durability service for it).
 inline dds::Qos health() {
   dds::Qos q;
   dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, dds::to_dds(kHealthLease));
   return q;
