@@ -152,6 +152,7 @@ def main():
             print(f"ranges published {pub}, received by the localizer {got}; measurements used {n_total}")
             if pub is not None and got is not None and pub != got:
                 failures.append(f"RangeSamples lost: published {pub}, localizer received {got}")
+            docker("wait", compose.container("field-sim"))  # it prints its totals after landing
             sim_log = compose.run("logs", "--no-color", "field-sim", capture=True, check=False).stdout
             emitted = [l for l in sim_log.splitlines() if "mission complete" in l]
             print("field-sim:", emitted[-1].split("]")[-1].strip() if emitted else "(no summary)")
