@@ -191,6 +191,11 @@ std::string report_json(const Snapshot& s, const ReportInfo& info) {
   w.key("gamma_h_m").value(m.gamma_h_m);
   w.key("stamp_ns").value(m.stamp_ns);
   w.key("known").value(m.known);
+  w.key("scan_spacing_m").value(m.scan_spacing_m);
+  w.key("area_x_min_m").value(m.area_x_min_m);
+  w.key("area_x_max_m").value(m.area_x_max_m);
+  w.key("area_y_min_m").value(m.area_y_min_m);
+  w.key("area_y_max_m").value(m.area_y_max_m);
   w.end_object();
 
   w.key("gds").begin_array();
@@ -213,9 +218,13 @@ std::string report_json(const Snapshot& s, const ReportInfo& info) {
       w.key("status").value(to_string(e.status));
       w.key("reason").value(e.reason);
       w.key("stamp_ns").value(e.stamp_ns);
+      w.key("cov_xx_m2").value(e.cov_xx_m2);
+      w.key("cov_xy_m2").value(e.cov_xy_m2);
+      w.key("cov_yy_m2").value(e.cov_yy_m2);
       w.end_object();
     }
     w.end_object();
+    w.key("last_range_ns").value(gd.last_range_ns);
     w.end_object();
   }
   w.end_array();
@@ -246,6 +255,9 @@ std::string report_json(const Snapshot& s, const ReportInfo& info) {
     w.key("link").value(to_string(d.link));
     w.key("stamp_ns").value(d.stamp_ns);
     w.key("fix_type").value(d.fix_type);
+    w.key("progress_m").value(d.progress_m);
+    w.key("path_length_m").value(d.path_length_m);
+    w.key("remaining_s").value(d.remaining_s);
     w.end_object();
   }
   w.end_array();

@@ -1,10 +1,11 @@
 // uavloc-dashboard: the mission monitor and final report (estimated vs true positions).
 //
-// A thin shell (STYLE 13): DDS readers for GroundTruth, MissionState, PositionEstimate, DronePose
-// and ServiceHealth copy every sample into the DDS-free dashboard::Model on the service loop
-// thread; the views (table, JSON report) render Snapshots of it. Modes: live (a table every 2 s
-// until Ctrl-C), --once (settle, print one snapshot) and --until-complete (wait for the mission's
-// final estimates, print the table; exit status 0/1/2, see --help).
+// A thin shell (STYLE 13): DDS readers for GroundTruth, MissionState, PositionEstimate, DronePose,
+// RangeSample and ServiceHealth copy every sample into the DDS-free dashboard::Model on the service
+// loop thread; the views (table, JSON, CSV, SVG, the live frame) render Snapshots of it. Modes:
+// live (the full-screen view when stdout is a terminal, else a table every 2 s, until q or
+// Ctrl-C), --once (settle, print one snapshot) and --until-complete (wait for the mission's final
+// estimates, print the table; with --live the full-screen view until then; exit status 0/1/2).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -16,12 +17,17 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include "terminal.hpp"
+#include "uavloc/dashboard/csv.hpp"
 #include "uavloc/dashboard/json.hpp"
+#include "uavloc/dashboard/live.hpp"
 #include "uavloc/dashboard/model.hpp"
 #include "uavloc/dashboard/snapshot.hpp"
+#include "uavloc/dashboard/svg.hpp"
 #include "uavloc/dashboard/table.hpp"
 #include "uavloc/runtime/service.hpp"
 
@@ -40,7 +46,10 @@ struct Options {
   double settle_s = 2.0;
   double timeout_s = 600.0;
   std::string json_path;  // empty: no report file
+  std::string csv_path;   // empty: no CSV
+  std::string svg_path;   // empty: no picture
   std::string primary = "lsq";
+  bool full_screen = false;  // the live full-screen view (stdout is a terminal)
 };
 
 int64_t steady_ns() {
@@ -101,6 +110,11 @@ db::MissionView to_view(const uavloc_MissionState& m) {
   v.gamma_d_m = m.gamma_d_m;
   v.gamma_h_m = m.gamma_h_m;
   v.stamp_ns = m.stamp_ns;
+  v.scan_spacing_m = m.scan_spacing_m;
+  v.area_x_min_m = m.area_x_min_m;
+  v.area_x_max_m = m.area_x_max_m;
+  v.area_y_min_m = m.area_y_min_m;
+  v.area_y_max_m = m.area_y_max_m;
   return v;
 }
 
@@ -113,6 +127,9 @@ db::EstimateView to_view(const uavloc_PositionEstimate& e) {
   v.status = to_view(e.status);
   v.reason = e.reason;
   v.stamp_ns = e.stamp_ns;
+  v.cov_xx_m2 = e.cov_xx;
+  v.cov_xy_m2 = e.cov_xy;
+  v.cov_yy_m2 = e.cov_yy;
   return v;
 }
 
@@ -143,21 +160,12 @@ db::ServiceView to_view(const uavloc_ServiceHealth& h, bool alive) {
   return v;
 }
 
-// DronePose is a deep transient-local stream (a whole mission per drone). The dashboard only shows
-// the latest pose, so its reader keeps one sample per drone; the backlog still arrives and is
-// drained, each sample replacing the previous one. The other policies come from the topic.
-dds::Qos latest_only() {
-  dds::Qos q;
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
-  return q;
-}
-
-// Fails early (before any waiting) when the report could not be written at exit.
-void check_writable(const std::string& path) {
+// Fails early (before any waiting) when an output file could not be written at exit.
+void check_writable(const std::string& flag, const std::string& path) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {
-    throw std::runtime_error("--json: cannot create " + tmp + ": " + std::strerror(errno));
+    throw std::runtime_error(flag + ": cannot create " + tmp + ": " + std::strerror(errno));
   }
   ::close(fd);
   ::unlink(tmp.c_str());
@@ -172,23 +180,26 @@ class Dashboard {
         truth_(svc_.participant()),
         missions_(svc_.participant()),
         estimates_(svc_.participant()),
-        pose_topic_(dds::make_topic<uavloc_DronePose>(svc_.participant())),
-        poses_(svc_.participant(), pose_topic_, &pose_qos_),
+        poses_(svc_.participant()),
+        ranges_(svc_.participant()),
         health_(svc_.participant()),
         truth_rc_(truth_.reader.handle()),
         missions_rc_(missions_.reader.handle()),
         estimates_rc_(estimates_.reader.handle()),
-        poses_rc_(poses_.handle()),
+        poses_rc_(poses_.reader.handle()),
+        ranges_rc_(ranges_.reader.handle()),
         health_rc_(health_.reader.handle()),
         truth_in_(svc_.health().counter("truth_in")),
         missions_in_(svc_.health().counter("missions_in")),
         estimates_in_(svc_.health().counter("estimates_in")),
         poses_in_(svc_.health().counter("poses_in")),
+        ranges_in_(svc_.health().counter("ranges_in")),
         health_in_(svc_.health().counter("health_in")) {
     svc_.on_readable(truth_rc_.handle(), [this] { take_truth(); });
     svc_.on_readable(missions_rc_.handle(), [this] { take_missions(); });
     svc_.on_readable(estimates_rc_.handle(), [this] { take_estimates(); });
     svc_.on_readable(poses_rc_.handle(), [this] { take_poses(); });
+    svc_.on_readable(ranges_rc_.handle(), [this] { take_ranges(); });
     svc_.on_readable(health_rc_.handle(), [this] { take_health(); });
   }
 
@@ -200,12 +211,42 @@ class Dashboard {
       decision = policy.decide(steady_ns(), snapshot());
       if (decision != db::Decision::kContinue) svc_.stop();
     });
-    if (opt_.mode == db::Mode::kUntilComplete) {
+    if (opt_.mode == db::Mode::kUntilComplete && !opt_.full_screen) {
       svc_.every(std::chrono::seconds(2), [&] {
         std::fprintf(stderr, "waiting: %s\n", db::progress_line(snapshot(), opt_.primary).c_str());
       });
     }
-    if (opt_.mode == db::Mode::kLive) {
+    std::optional<db::Terminal> term;
+    db::LiveOptions live;
+    live.primary = opt_.primary;
+    if (opt_.full_screen) {
+      term.emplace(STDIN_FILENO, STDOUT_FILENO);
+      live.colour = db::colour_supported(STDOUT_FILENO);
+      int64_t last_draw_ns = 0;
+      bool clear = true;
+      // Keys and resizes are looked at every 100 ms, the frame redrawn every 500 ms or at once
+      // after a key or a resize.
+      svc_.every(std::chrono::milliseconds(100), [&] {
+        const db::Snapshot s = snapshot();
+        bool changed = false;
+        for (const char key : term->read_keys()) {
+          const db::KeyAction a = db::apply_key(key, s, live);
+          if (a == db::KeyAction::kQuit) {
+            quit_ = true;
+            svc_.stop();
+            return;
+          }
+          changed = changed || a == db::KeyAction::kChanged;
+        }
+        if (db::Terminal::take_resized()) changed = clear = true;
+        const int64_t now = steady_ns();
+        if (!changed && now - last_draw_ns < 500'000'000) return;
+        term->size(live.width, live.height);
+        term->draw(db::render_live(s, live), clear);
+        clear = false;
+        last_draw_ns = now;
+      });
+    } else if (opt_.mode == db::Mode::kLive) {
       svc_.every(std::chrono::seconds(2), [&] {
         std::fputs(db::render_table(snapshot(), opt_.primary).c_str(), stdout);
         std::fputs("\n", stdout);
@@ -219,21 +260,32 @@ class Dashboard {
     take_missions();
     take_estimates();
     take_poses();
+    take_ranges();
     take_health();
+    term.reset();  // back to the normal screen before anything is printed
     const db::Snapshot s = snapshot();
     // Data taken in that last drain may have completed the mission just at the deadline.
+    if (quit_) spdlog::info("quit from the live view");
     const bool timed_out =
         decision == db::Decision::kTimedOut && !db::is_complete(s, opt_.primary);
     if (timed_out) {
       spdlog::warn("timed out after {} s before the mission was complete", opt_.timeout_s);
     }
-    if (opt_.mode != db::Mode::kLive) {
+    if (opt_.mode != db::Mode::kLive || opt_.full_screen) {
       std::fputs(db::render_table(s, opt_.primary).c_str(), stdout);
       std::fflush(stdout);
     }
     if (!opt_.json_path.empty()) {
       db::write_file_atomic(opt_.json_path, db::report_json(s, {opt_.primary}));
       spdlog::info("report written to {}", opt_.json_path);
+    }
+    if (!opt_.csv_path.empty()) {
+      db::write_file_atomic(opt_.csv_path, db::render_csv(s, opt_.primary));
+      spdlog::info("CSV written to {}", opt_.csv_path);
+    }
+    if (!opt_.svg_path.empty()) {
+      db::write_file_atomic(opt_.svg_path, db::render_svg(s, opt_.primary));
+      spdlog::info("map picture written to {}", opt_.svg_path);
     }
     return db::exit_status(s, opt_.primary, timed_out);
   }
@@ -268,11 +320,21 @@ class Dashboard {
   }
 
   void take_poses() {
-    poses_.take([&](const dds::Sample<uavloc_DronePose>& s) {
+    poses_.reader.take([&](const dds::Sample<uavloc_DronePose>& s) {
       if (!s.info.valid_data) return;
       ++poses_in_;
       model_.set_drone(to_view(s.data));
     }, poses_rc_.handle());
+  }
+
+  // RangeSample is deep and transient-local like DronePose: a late start gets the whole mission's
+  // backlog, drained here; only the newest stamp per GD is kept (the "last range" column).
+  void take_ranges() {
+    ranges_.reader.take([&](const dds::Sample<uavloc_RangeSample>& s) {
+      if (!s.info.valid_data) return;
+      ++ranges_in_;
+      model_.set_range(s.data.gd_id, s.data.stamp_ns);
+    }, ranges_rc_.handle());
   }
 
   // alive = the instance is ALIVE. A writer that goes away (clean exit: NOT_ALIVE_NO_WRITERS) or
@@ -299,18 +361,22 @@ class Dashboard {
   dds::Subscription<uavloc_GroundTruth> truth_;
   dds::Subscription<uavloc_MissionState> missions_;
   dds::Subscription<uavloc_PositionEstimate> estimates_;
-  dds::Qos pose_qos_ = latest_only();
-  dds::Topic<uavloc_DronePose> pose_topic_;
-  dds::Reader<uavloc_DronePose> poses_;
+  // Every pose, not just the latest, with the topic's deep history: the drone's track on the map
+  // and its progress along the path are built from the whole stream (a late start drains the
+  // transient-local backlog).
+  dds::Subscription<uavloc_DronePose> poses_;
+  dds::Subscription<uavloc_RangeSample> ranges_;
   dds::Subscription<uavloc_ServiceHealth> health_;
-  dds::ReadCondition truth_rc_, missions_rc_, estimates_rc_, poses_rc_, health_rc_;
+  dds::ReadCondition truth_rc_, missions_rc_, estimates_rc_, poses_rc_, ranges_rc_, health_rc_;
   std::atomic<uint64_t>& truth_in_;
   std::atomic<uint64_t>& missions_in_;
   std::atomic<uint64_t>& estimates_in_;
   std::atomic<uint64_t>& poses_in_;
+  std::atomic<uint64_t>& ranges_in_;
   std::atomic<uint64_t>& health_in_;
   db::Model model_;
   std::map<dds_instance_handle_t, std::string> service_by_instance_;
+  bool quit_ = false;  // q typed in the live view
 };
 
 }  // namespace
@@ -320,10 +386,14 @@ int main(int argc, char** argv) {
 
   CLI::App app{
       "uavloc-dashboard: monitor of a uavloc mission and its final report.\n"
-      "Reads GroundTruth, MissionState, PositionEstimate, DronePose and ServiceHealth and shows,\n"
-      "per ground device, the true position next to the primary algorithm's estimate, its error\n"
-      "and bound, then per-algorithm error statistics, the drones and the services.\n"
-      "Modes: live (default: a table every 2 s until Ctrl-C), --once, --until-complete.\n"
+      "Reads GroundTruth, MissionState, PositionEstimate, DronePose, RangeSample and ServiceHealth\n"
+      "and shows, per ground device, the true position next to the primary algorithm's estimate,\n"
+      "its error and bound, then per-algorithm error statistics, the drones and the services.\n"
+      "Modes: live (default: the full-screen view when stdout is a terminal, refreshed twice a\n"
+      "second, keys q quit, a/A algorithm shown, s sort rows by id/error/age, m full-screen map;\n"
+      "otherwise a table every 2 s; until q or Ctrl-C), --once, --until-complete (add --live for\n"
+      "the full-screen view until the mission is complete). Colour only on a terminal with a\n"
+      "TERM other than dumb and NO_COLOR unset. --json, --csv, --svg write files at exit.\n"
       "Exit status: 0 every GD known from GroundTruth has a final estimate by the primary\n"
       "algorithm, 1 some have not (or an error occurred), 2 --until-complete timed out."};
   CommonOptions common;
@@ -360,13 +430,39 @@ int main(int argc, char** argv) {
         if (a.empty() || a.size() > 31) return "must be 1 to 31 characters (an IDL algorithm name)";
         return {};
       });
+  app.add_option("--csv", opt.csv_path,
+                 "Write one CSV row per GD and algorithm to FILE at exit (via FILE.tmp)")
+      ->type_name("FILE");
+  app.add_option("--svg", opt.svg_path,
+                 "Write the map picture (area, drone track, true positions, every algorithm's "
+                 "estimates with error lines, robust 95 % ellipses, legend, scale bar) to FILE at "
+                 "exit (via FILE.tmp)")
+      ->type_name("FILE");
+  bool live_flag = false;
+  app.add_flag("--live", live_flag,
+               "Full-screen live view (stdout must be a terminal); with --until-complete it lasts "
+               "until the mission is complete, then the final table is printed")
+      ->excludes(once_opt);
   CLI11_PARSE(app, argc, argv);
   if (once) opt.mode = db::Mode::kOnce;
   if (until_complete) opt.mode = db::Mode::kUntilComplete;
+  const bool stdout_tty = ::isatty(STDOUT_FILENO) != 0;
+  if (live_flag && !stdout_tty) {
+    std::fprintf(stderr, "--live: stdout is not a terminal (use --until-complete or --once)\n");
+    return 2;
+  }
+  opt.full_screen = live_flag || (opt.mode == db::Mode::kLive && stdout_tty);
 
   uavloc::setup_logging(common.log_level, kKind);
+  // Log lines on the terminal would scroll the full-screen view: only errors get through then.
+  if (opt.full_screen && ::isatty(STDERR_FILENO) &&
+      spdlog::get_level() < spdlog::level::err) {
+    spdlog::set_level(spdlog::level::err);
+  }
   return uavloc::run_main(kKind, [&] {
-    if (!opt.json_path.empty()) check_writable(opt.json_path);
+    if (!opt.json_path.empty()) check_writable("--json", opt.json_path);
+    if (!opt.csv_path.empty()) check_writable("--csv", opt.csv_path);
+    if (!opt.svg_path.empty()) check_writable("--svg", opt.svg_path);
     const auto cfg = uavloc::config::load(common.config_path);
     Dashboard dashboard(common, cfg, shutdown, opt);
     return dashboard.run();

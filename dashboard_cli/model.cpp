@@ -15,9 +15,27 @@ void Model::set_truth(const std::string& gd_id, double x_m, double y_m, double z
   gd.truth_z_m = z_m;
 }
 
+namespace {
+bool same_path(const MissionView& a, const MissionView& b) {
+  return a.area_x_min_m == b.area_x_min_m && a.area_x_max_m == b.area_x_max_m &&
+         a.area_y_min_m == b.area_y_min_m && a.area_y_max_m == b.area_y_max_m &&
+         a.scan_spacing_m == b.scan_spacing_m && a.altitude_m == b.altitude_m &&
+         a.gd_height_m == b.gd_height_m;
+}
+constexpr size_t kMaxTrackPoints = 20000;
+constexpr double kTrackStep_m = 0.5;
+}  // namespace
+
 void Model::set_mission(MissionView m) {
   m.known = true;
+  if (!same_path(m, mission_)) progress_.clear();  // a new plan: progress restarts on it
   mission_ = std::move(m);
+}
+
+void Model::set_range(const std::string& gd_id, int64_t stamp_ns) {
+  GdView& gd = gds_[gd_id];
+  gd.gd_id = gd_id;
+  gd.last_range_ns = std::max(gd.last_range_ns, stamp_ns);
 }
 
 void Model::set_estimate(const std::string& gd_id, const std::string& algorithm, EstimateView e) {
@@ -28,7 +46,31 @@ void Model::set_estimate(const std::string& gd_id, const std::string& algorithm,
 
 void Model::set_drone(DroneView d) {
   const std::string id = d.drone_id;
-  drones_[id] = std::move(d);
+  DroneView& slot = drones_[id];
+  d.track = std::move(slot.track);
+  if (std::isfinite(d.x_m) && std::isfinite(d.y_m)) {
+    if (d.track.empty() || std::hypot(d.x_m - d.track.back().x_m, d.y_m - d.track.back().y_m) >=
+                               kTrackStep_m) {
+      d.track.push_back({d.x_m, d.y_m});
+    }
+    if (d.track.size() > kMaxTrackPoints) {  // keep every other point: bounded memory
+      std::vector<DroneView::PathPoint> thin;
+      for (size_t i = 0; i < d.track.size(); i += 2) thin.push_back(d.track[i]);
+      thin.push_back(d.track.back());
+      d.track = std::move(thin);
+    }
+  }
+  auto it = progress_.find(id);
+  if (it == progress_.end()) {
+    if (auto path = mission_path(mission_)) it = progress_.emplace(id, PathProgress(*path)).first;
+  }
+  if (it != progress_.end()) {
+    it->second.update(d.x_m, d.y_m, d.z_m, d.stamp_ns);
+    d.progress_m = it->second.progress_m();
+    d.path_length_m = it->second.length_m();
+    d.remaining_s = it->second.remaining_s(mission_.speed_mps);
+  }
+  slot = std::move(d);
 }
 
 void Model::set_service(ServiceView s) {

@@ -59,6 +59,20 @@ const GdView* Snapshot::find_gd(std::string_view gd_id) const {
   return nullptr;
 }
 
+int64_t Snapshot::data_now_ns() const {
+  int64_t now = 0;
+  for (const auto& d : drones) now = std::max(now, d.stamp_ns);
+  for (const auto& gd : gds) now = std::max(now, gd.last_range_ns);
+  return now;
+}
+
+bool has_area(const MissionView& m) {
+  return std::isfinite(m.area_x_min_m) && std::isfinite(m.area_x_max_m) &&
+         std::isfinite(m.area_y_min_m) && std::isfinite(m.area_y_max_m) &&
+         m.area_x_max_m > m.area_x_min_m && m.area_y_max_m > m.area_y_min_m &&
+         std::isfinite(m.scan_spacing_m) && m.scan_spacing_m > 0;
+}
+
 namespace {
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }

@@ -3,16 +3,25 @@
 #   uavloc-field-sim --MAVLink/UDP--> uavloc-gateway-mavlink --DronePose-->   uavloc-localizer --PositionEstimate-->
 #                    --lec/pty-----> uavloc-gateway-uwb -----RangeSample-->                     uavloc-dashboard
 #   uavloc-survey --GroundTruth, MissionState--> (localizer: MissionState only; dashboard: both)
-# The dashboard waits for the final estimates, prints the table and writes the report; this script
-# exits with the dashboard's status (0 only when every GD was localized). Used by `deploy/uavloc
+# The dashboard waits for the final estimates, prints the table and writes the report (when stdout
+# is a terminal it shows its full-screen live view until then: q quits early); this script exits
+# with the dashboard's status (0 only when every GD was localized). Used by `deploy/uavloc
 # demo` and by the multi-process test. Ctrl-C stops every process it started.
 #
 # usage: pipeline.sh --bin DIR [--seed N] [--h METRES] [--speed X] [--report FILE] [--timeout S]
 #                    [--domain N] [--port P] [--config FILE] [--workdir DIR] [--log-level L]
+#                    [--drones N]   (N simulated drones split the area: drone I on MAVLink port P+I, its
+#                                    own UWB pty and its own gateway pair, ids drone1..droneN)
+#                    [--uwb-mode tlv|shell|auto]   (how the UWB gateway reads the simulated DWM1001;
+#                                    default: the config's drone.uwb_mode, auto; tlv polls at 20 Hz x speed)
+#                    [--csv FILE] [--svg FILE]   (the dashboard's CSV export and map picture, at the end)
 set -euo pipefail
 
+DRONES=1
+UWB_MODE=""
 BIN="" SEED=1 H="" SPEED=4 REPORT="" TIMEOUT=300 DOMAIN=0 PORT=14550 CONFIG="" WORKDIR="" LEVEL=info
-usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+DASH_CSV="" DASH_SVG=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --bin) BIN="$2"; shift 2 ;;
@@ -26,11 +35,17 @@ while [ $# -gt 0 ]; do
     --config) CONFIG="$2"; shift 2 ;;
     --workdir) WORKDIR="$2"; shift 2 ;;
     --log-level) LEVEL="$2"; shift 2 ;;
+    --csv) DASH_CSV="$2"; shift 2 ;;
+    --svg) DASH_SVG="$2"; shift 2 ;;
+    --drones) DRONES="$2"; shift 2 ;;
+    --uwb-mode) UWB_MODE="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "pipeline.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
 [ -n "$BIN" ] && [ -x "$BIN/uavloc-field-sim" ] || { echo "pipeline.sh: --bin DIR with the uavloc executables is required" >&2; exit 2; }
+[[ "$DRONES" =~ ^[1-9][0-9]*$ ]] || { echo "pipeline.sh: --drones must be a positive integer" >&2; exit 2; }
+[ -z "$UWB_MODE" ] || [[ "$UWB_MODE" =~ ^(tlv|shell|auto)$ ]] || { echo "pipeline.sh: --uwb-mode must be tlv, shell or auto" >&2; exit 2; }
 [[ "$SEED" =~ ^[0-9]+$ ]] || { echo "pipeline.sh: --seed must be a non-negative integer" >&2; exit 2; }
 [ -z "$H" ] || [[ "$H" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "pipeline.sh: --h must be a positive number of metres" >&2; exit 2; }
 [ -n "${CYCLONEDDS_URI:-}" ] || export CYCLONEDDS_URI="file://$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/dds/loopback.xml"
@@ -38,6 +53,10 @@ done
 WORKDIR="${WORKDIR:-$(mktemp -d /tmp/uavloc-run.XXXXXX)}"
 mkdir -p "$WORKDIR"
 REPORT="${REPORT:-$WORKDIR/report.json}"
+UWB_GW=() UWB_SIM=()  # --uwb-mode: the gateway's protocol, and what the simulator waits for
+[ -z "$UWB_MODE" ] || { UWB_GW=(--mode "$UWB_MODE"); UWB_SIM=(--uwb-mode "$UWB_MODE"); }
+# TLV (or auto) polling at twice the simulated PANS rate in wall time: the simulator runs x SPEED.
+[ "$UWB_MODE" = shell ] || UWB_GW+=(--poll-hz "$(awk -v s="$SPEED" 'BEGIN { r = 20 * s; print (r > 1000 ? 1000 : r) }')")
 UWB="$WORKDIR/uwb0"
 COMMON=(--domain "$DOMAIN" --log-level "$LEVEL")
 [ -n "$CONFIG" ] && COMMON+=(--config "$CONFIG")
@@ -76,12 +95,36 @@ trap 'echo; echo "pipeline: interrupted, stopping every process" >&2; exit 130' 
 echo "pipeline: seed $SEED, speed x$SPEED${H:+, h = $H m}, DDS domain $DOMAIN on loopback, MAVLink udp port $PORT" >&2
 start survey "$BIN/uavloc-survey" "${COMMON[@]}" "${ALT[@]}"
 start localizer "$BIN/uavloc-localizer" "${COMMON[@]}"
+if [ "$DRONES" = 1 ]; then
 start gateway-mavlink "$BIN/uavloc-gateway-mavlink" "${COMMON[@]}" --url "udpin://127.0.0.1:$PORT"
-start gateway-uwb "$BIN/uavloc-gateway-uwb" "${COMMON[@]}" --device "$UWB"
+start gateway-uwb "$BIN/uavloc-gateway-uwb" "${COMMON[@]}" --device "$UWB" ${UWB_GW[@]+"${UWB_GW[@]}"}
 start field-sim "$BIN/uavloc-field-sim" "${COMMON[@]}" "${ALT[@]}" --seed "$SEED" --speed "$SPEED" \
-  --uwb-link "$UWB" --mavlink-url "udpout://127.0.0.1:$PORT"
+  --uwb-link "$UWB" --mavlink-url "udpout://127.0.0.1:$PORT" ${UWB_SIM[@]+"${UWB_SIM[@]}"}
+else
+  for ((i = 0; i < DRONES; i++)); do  # one field-sim and one gateway pair per drone
+    id="drone$((i + 1))" port=$((PORT + i))
+    start "gateway-mavlink-$id" "$BIN/uavloc-gateway-mavlink" "${COMMON[@]}" --url "udpin://127.0.0.1:$port" \
+      --drone "$id" --sysid $((i + 1))
+    start "gateway-uwb-$id" "$BIN/uavloc-gateway-uwb" "${COMMON[@]}" --device "$WORKDIR/uwb$i" --drone "$id" \
+      ${UWB_GW[@]+"${UWB_GW[@]}"}
+    start "field-sim-$id" "$BIN/uavloc-field-sim" "${COMMON[@]}" "${ALT[@]}" --seed "$SEED" --speed "$SPEED" \
+      --uwb-link "$WORKDIR/uwb$i" --mavlink-url "udpout://127.0.0.1:$port" \
+      --drones "$DRONES" --drone-index "$i" --drone "$id" ${UWB_SIM[@]+"${UWB_SIM[@]}"}
+  done
+fi
 
-"$BIN/uavloc-dashboard" "${COMMON[@]}" --until-complete --timeout "$TIMEOUT" --json "$REPORT" &
+DASH_ARGS=(--until-complete --timeout "$TIMEOUT" --json "$REPORT")
+if [ -n "$DASH_CSV" ]; then DASH_ARGS+=(--csv "$DASH_CSV"); fi
+if [ -n "$DASH_SVG" ]; then DASH_ARGS+=(--svg "$DASH_SVG"); fi
+if [ -t 1 ]; then
+  # A terminal: the dashboard's full-screen live view until the final report is complete, then
+  # the final table. Keys come from this script's stdin (a background job's stdin would be
+  # /dev/null); its log goes to a file so that it does not scroll the screen.
+  exec 3<&0
+  "$BIN/uavloc-dashboard" "${COMMON[@]}" --live "${DASH_ARGS[@]}" <&3 2>"$WORKDIR/dashboard.log" &
+else
+  "$BIN/uavloc-dashboard" "${COMMON[@]}" "${DASH_ARGS[@]}" &
+fi
 DASH=$!
 FAILED=0
 # Watch the services while the dashboard waits: a process that dies early is reported at once
@@ -92,7 +135,7 @@ while kill -0 $DASH 2>/dev/null; do
     if ! kill -0 "$pid" 2>/dev/null; then
       set +e; wait "$pid"; st=$?; set -e
       unset "PIDS[$name]"
-      if [ "$name" = field-sim ] && [ $st = 0 ]; then continue; fi  # the mission is over
+      if [[ "$name" == field-sim* ]] && [ $st = 0 ]; then continue; fi  # the mission is over
       echo "pipeline: $name exited with status $st; last lines of $WORKDIR/$name.log:" >&2
       tail -n 15 "$WORKDIR/$name.log" >&2
       FAILED=1

@@ -21,9 +21,10 @@ add_library(uavloc_mavlink STATIC
   src/geodesy.cpp
   src/time_map.cpp
   src/pose_tracker.cpp
-  src/udp.cpp)
+  src/udp.cpp
+  src/transport.cpp)
 target_include_directories(uavloc_mavlink PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(uavloc_mavlink PUBLIC mavlink_c ${GeographicLib_LIBRARIES} Eigen3::Eigen)
+target_link_libraries(uavloc_mavlink PUBLIC mavlink_c ${GeographicLib_LIBRARIES} Eigen3::Eigen PRIVATE spdlog::spdlog)
 target_include_directories(uavloc_mavlink SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})
 target_include_directories(uavloc_mavlink PUBLIC ${PROJECT_SOURCE_DIR}/services/include)
 # mavlink_helpers.h takes addresses of packed members; harmless on x86/ARM with GCC.

@@ -2,8 +2,11 @@
 //
 // Acts as a ground station on the link: sends its own HEARTBEAT at 1 Hz and asks the autopilot for
 // the streams it needs (SET_MESSAGE_INTERVAL), because real autopilots stream nothing useful until
-// asked. Poses are converted to ENU about the config's HOME and stamped with the autopilot's
-// measurement time mapped onto the station clock.
+// asked. Poses are converted to ENU about HOME (the config's, or the autopilot's HOME_POSITION when
+// drone.home_from_autopilot) and stamped with the autopilot's measurement time mapped onto the
+// station clock (TIMESYNC at 1 Hz, SYSTEM_TIME, arrival bound: time_map.hpp).
+// Threads: the I/O thread owns the link, decoder and tracker; the service loop only publishes
+// health (thread-safe counters).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -11,7 +14,7 @@
 
 #include "uavloc/mavlink/decoder.hpp"
 #include "uavloc/mavlink/pose_tracker.hpp"
-#include "uavloc/mavlink/udp.hpp"
+#include "uavloc/mavlink/transport.hpp"
 #include "uavloc/mavlink/url.hpp"
 #include "uavloc/runtime/service.hpp"
 
@@ -27,7 +30,8 @@ struct Options {
   std::string url;
   std::string drone;
   int sysid = -1;
-  double heartbeat_timeout_s = 3.0;
+  double heartbeat_timeout_s = -1;  // -1: the config's drone.heartbeat_timeout_s
+  bool home_from_autopilot = false;
 };
 
 class Gateway {
@@ -38,25 +42,20 @@ class Gateway {
         drone_id_(o.drone.empty() ? drone.id() : o.drone),
         home_(geo::Geodetic{svc.config().home().lat_deg(), svc.config().home().lon_deg(),
                             svc.config().home().alt_m()}),
-        heartbeat_timeout_s_(o.heartbeat_timeout_s),
+        heartbeat_timeout_s_(o.heartbeat_timeout_s > 0 ? o.heartbeat_timeout_s : drone.heartbeat_timeout_s()),
+        home_from_autopilot_(o.home_from_autopilot || drone.home_from_autopilot()),
         tracker_(home_,
                  mav::PoseTracker::Params{
                      static_cast<uint8_t>(o.sysid >= 0 ? o.sysid : static_cast<int>(drone.sysid())),
-                     static_cast<int64_t>(o.heartbeat_timeout_s * 1e9)}),
+                     static_cast<int64_t>(heartbeat_timeout_s_ * 1e9), home_from_autopilot_}),
         poses_(svc.participant()) {
-    switch (endpoint_.transport) {
-      case mav::Transport::kUdpIn:
-        socket_.bind(endpoint_.host, endpoint_.port);
-        break;
-      case mav::Transport::kUdpOut:
-        socket_.bind("0.0.0.0", 0);
-        socket_.set_peer(endpoint_.host, endpoint_.port);
-        break;
-      default:
-        throw std::runtime_error("transport of " + endpoint_.str() +
-                                 " is not supported by this build yet; use udpin:// or udpout://");
+    if (!(heartbeat_timeout_s_ > 0)) {
+      throw std::invalid_argument("drone.heartbeat_timeout_s must be > 0 (got " +
+                                  std::to_string(heartbeat_timeout_s_) + ")");
     }
-    spdlog::info("MAVLink link {} for drone '{}'", endpoint_.str(), drone_id_);
+    link_ = mav::open_transport(endpoint_);
+    spdlog::info("MAVLink link {} for drone '{}' (heartbeat timeout {:.1f} s, HOME from {})", endpoint_.str(),
+                 drone_id_, heartbeat_timeout_s_, home_from_autopilot_ ? "the autopilot" : "the config");
   }
 
   void run_io() {
@@ -70,17 +69,38 @@ class Gateway {
     auto& c_other = svc_.health().counter("other_systems");
     auto& c_lost = svc_.health().counter("link_losses");
     auto& c_reboots = svc_.health().counter("autopilot_reboots");
+    auto& c_sigs = svc_.health().counter("signature_errors");
+    auto& c_reconnects = svc_.health().counter("reconnects");
+    auto& c_timesync = svc_.health().counter("timesync_samples");
+    auto& c_systime = svc_.health().counter("system_time_samples");
+    auto& c_time_source = svc_.health().counter("time_source");  // 0 none 1 arrival 2 SYSTEM_TIME 3 TIMESYNC
+    auto& c_home_ignored = svc_.health().counter("home_changes_ignored");
+    mav::TimeSource source = mav::TimeSource::kNone;
+    uint32_t reboots = 0;
     while (!svc_.stopping()) {
-      const size_t n = socket_.recv(buf, sizeof buf, std::chrono::milliseconds(100),
-                                    endpoint_.transport == mav::Transport::kUdpIn);
+      const size_t n = link_->read(buf, sizeof buf, std::chrono::milliseconds(100));
       const int64_t arrival = SystemClock::instance().now_ns();
       if (n > 0) {
         decoder_.feed(buf, n, [&](const mavlink_message_t& m) { on_frame(m, arrival); });
       }
       if (tracker_.update_link(arrival)) on_link_lost(arrival);
-      if (std::chrono::steady_clock::now() >= next_heartbeat) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= next_heartbeat) {
         send_heartbeat();
-        next_heartbeat += std::chrono::seconds(1);
+        if (tracker_.target()) send_timesync();
+        // A lost request (UDP, a radio) or a stream the autopilot stopped: ask again.
+        if (tracker_.link() == mav::Link::kOk && arrival - last_position_ns_ > 2'000'000'000) request_streams();
+        next_heartbeat = std::max(next_heartbeat + std::chrono::seconds(1), now);
+      }
+      if (tracker_.time_map().source() != source) {
+        source = tracker_.time_map().source();
+        spdlog::info("autopilot time from {} (offset {:.3f} s)", mav::to_string(source),
+                     static_cast<double>(tracker_.time_map().offset_ns()) * 1e-9);
+      }
+      if (tracker_.time_map().reboots() != reboots) {
+        reboots = tracker_.time_map().reboots();
+        spdlog::warn("autopilot rebooted (boot time went back): time re-synchronising, streams re-requested");
+        if (tracker_.target()) request_streams();
       }
       const auto& d = decoder_.stats();
       c_bytes = d.bytes;
@@ -91,6 +111,12 @@ class Gateway {
       c_other = tracker_.stats().other_systems;
       c_lost = tracker_.stats().link_losses;
       c_reboots = tracker_.time_map().reboots();
+      c_sigs = d.signature_errors;
+      c_reconnects = link_->stats().connects > 0 ? link_->stats().connects - 1 : 0;
+      c_timesync = tracker_.time_map().stats().timesync_samples;
+      c_systime = tracker_.time_map().stats().system_time_samples;
+      c_time_source = static_cast<uint64_t>(source);
+      c_home_ignored = tracker_.stats().home_changes_ignored;
     }
   }
 
@@ -107,11 +133,18 @@ class Gateway {
     if (m.msgid == MAVLINK_MSG_ID_HOME_POSITION && tracker_.autopilot_home() && !home_checked_) {
       home_checked_ = true;
       const Eigen::Vector3d d = home_.to_enu(*tracker_.autopilot_home());
-      if (d.head<2>().norm() > 1.0) {
+      if (home_from_autopilot_) {
+        spdlog::info("ENU origin: the autopilot's HOME ({:.7f}, {:.7f}, {:.2f} m), {:.1f} m from the config's",
+                     tracker_.autopilot_home()->lat_deg, tracker_.autopilot_home()->lon_deg,
+                     tracker_.autopilot_home()->alt_m, d.head<2>().norm());
+      } else if (d.head<2>().norm() > 1.0) {
         spdlog::warn("autopilot HOME is {:.1f} m from the config's HOME; poses use the config's", d.head<2>().norm());
       }
     }
-    if (pose) publish(*pose);
+    if (pose) {
+      last_position_ns_ = arrival;
+      publish(*pose);
+    }
   }
 
   void on_link_lost(int64_t now) {
@@ -159,7 +192,15 @@ class Gateway {
   void send(mavlink_message_t& m) {
     uint8_t buf[MAVLINK_MAX_PACKET_LEN];
     const uint16_t n = mavlink_msg_to_send_buffer(buf, &m);
-    socket_.send(buf, n);
+    link_->write(buf, n);
+  }
+
+  // TIMESYNC request: tc1 = 0, ts1 = our UTC (ns); ArduPilot and PX4 answer with tc1 = their boot
+  // time (ns) and our ts1, which the tracker turns into a round-trip offset sample.
+  void send_timesync() {
+    mavlink_message_t m;
+    mavlink_msg_timesync_pack_chan(kGcsSysid, kGcsCompid, MAVLINK_COMM_0, &m, 0, SystemClock::instance().now_ns());
+    send(m);
   }
 
   void send_heartbeat() {
@@ -187,9 +228,11 @@ class Gateway {
   Service& svc_;
   mav::Endpoint endpoint_;
   std::string drone_id_;
-  net::UdpSocket socket_;
+  std::unique_ptr<mav::ByteLink> link_;
   geo::EnuFrame home_;  // the config's HOME: the mission origin
   double heartbeat_timeout_s_;
+  bool home_from_autopilot_;
+  int64_t last_position_ns_ = 0;
   mav::FrameDecoder decoder_;
   mav::PoseTracker tracker_;
   dds::Publication<uavloc_DronePose> poses_;
@@ -204,16 +247,21 @@ int main(int argc, char** argv) {
   ShutdownSignal shutdown;
   CLI::App app{
       "uavloc-gateway-mavlink: bridges the drone's autopilot (MAVLink v1/v2) onto the DronePose topic.\n"
-      "Acts as a ground station: heartbeats at 1 Hz, requests GLOBAL_POSITION_INT/GPS_RAW_INT at 10 Hz."};
+      "Acts as a ground station: heartbeats and TIMESYNC at 1 Hz, requests GLOBAL_POSITION_INT/GPS_RAW_INT at 10 Hz,\n"
+      "HOME_POSITION and SYSTEM_TIME at 1 Hz; stamps poses with the autopilot's measurement time in station UTC."};
   Options o;
   add_common_options(app, o.common);
-  app.add_option("--url", o.url, "MAVLink link: udpin://ADDR:PORT or udpout://HOST:PORT (default: config drone.mavlink_url)");
+  app.add_option("--url", o.url, "MAVLink link: udpin://ADDR:PORT (listen), udpout://HOST:PORT, tcp://HOST:PORT (client, reconnects), "
+                 "serial://DEVICE:BAUD (reopens after unplug) (default: config drone.mavlink_url)");
   app.add_option("--drone", o.drone, "Drone id in DronePose (default: the config's first drone)");
   app.add_option("--sysid", o.sysid, "Autopilot system id to follow (default: config, 0 = first autopilot heard)")
       ->check(CLI::Range(0, 255));
-  app.add_option("--heartbeat-timeout", o.heartbeat_timeout_s, "Seconds without heartbeat before the link is lost")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  app.add_option("--heartbeat-timeout", o.heartbeat_timeout_s,
+                 "Seconds without heartbeat before the link is lost (default: config drone.heartbeat_timeout_s, 3)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--home-from-autopilot", o.home_from_autopilot,
+               "ENU origin = the autopilot's HOME_POSITION (default: config drone.home_from_autopilot, else "
+               "station.home)");
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, "gateway-mavlink");
   return run_main("gateway-mavlink", [&] {

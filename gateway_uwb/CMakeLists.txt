@@ -1,4 +1,4 @@
-# gateway_uwb: DWM1001 UWB tag (PANS shell streaming, plain lines) -> RangeSample.
+# gateway_uwb: DWM1001 UWB tag (binary TLV API, PANS shell streaming, plain lines) -> RangeSample.
 # uavloc_uwb is the pure logic (line assembly, parsers, shell session, serial device, reconnects,
 # address mapping) with no DDS in it; uavloc-gateway-uwb wires it to DDS.
 add_library(uavloc_uwb STATIC
@@ -8,7 +8,8 @@ add_library(uavloc_uwb STATIC
   src/range_mapper.cpp
   src/rate_limiter.cpp
   src/serial_port.cpp
-  src/session.cpp)
+  src/session.cpp
+  src/tlv.cpp)
 target_include_directories(uavloc_uwb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Only the header-only Clock of the runtime is used; the runtime library (DDS) is not linked.
 target_include_directories(uavloc_uwb PUBLIC ${PROJECT_SOURCE_DIR}/services/include)

@@ -1,13 +1,14 @@
 // uavloc-gateway-uwb: the drone's DWM1001 UWB tag (PANS firmware, serial) -> RangeSample.
 //
-// The device is read on its own thread (DeviceLink: open with retries and backoff, shell
-// handshake, lec streaming, stop + quit on exit) which also writes the samples (Cyclone writers
+// The device is read on its own thread (DeviceLink: open with retries and backoff, then the mode's
+// session: TLV polling, or shell handshake + lec streaming and stop + quit on exit) which also writes the samples (Cyclone writers
 // are thread-safe); the main thread runs the Service loop (health, signals) and mirrors the
 // device counters into ServiceHealth.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cmath>
 #include <map>
 #include <thread>
 
@@ -27,8 +28,11 @@ struct Options {
   std::string device;
   std::string drone;
   int baud = 0;  // 0: from the config
-  std::string mode = "shell";
-  double max_distance_m = 100.0;
+  std::string mode;            // empty: config drone.uwb_mode
+  double poll_hz = 0;          // 0: config drone.uwb_poll_hz
+  double max_distance_m = 0;   // 0: config drone.uwb_max_range_m
+  bool allow_unknown = false;  // or config drone.uwb_allow_unknown
+  double latency_ms = -1;      // < 0: config drone.uwb_latency_ms, else the mode's default
 };
 
 // The config drone this gateway serves: the one with id `id`, else the first.
@@ -70,9 +74,9 @@ class RangePublisher {
   dds::Publication<uavloc_RangeSample> pub_;
 };
 
-void mirror(Health& h, const uwb::StreamStats& stats, const uwb::RangeMapper& mapper,
+void mirror(Health& h, uwb::Mode mode, const uwb::StreamStats& stats, const uwb::RangeMapper& mapper,
             const uwb::DeviceLink& link) {
-  stats.for_each([&](const std::string& name, uint64_t v) { h.counter(name) = v; });
+  stats.for_each(mode, [&](const std::string& name, uint64_t v) { h.counter(name) = v; });
   h.counter("unknown_address") = mapper.unknown_addresses();
   h.counter("published") = mapper.mapped();
   h.set_state(link.state() == uwb::DeviceLink::State::kStreaming ? uavloc_SERVICE_RUNNING
@@ -92,23 +96,49 @@ int run(const Options& o, ShutdownSignal& shutdown) {
     throw std::runtime_error("baud rate " + std::to_string(lo.baud) + " (from the config's drone '" +
                              drone.id() + "') is not a standard serial rate");
   }
-  lo.mode = *uwb::parse_mode(o.mode);  // validated by CLI11
-  lo.session.format = lo.mode == uwb::Mode::kShell ? uwb::Format::kLec : uwb::Format::kLines;
-  lo.session.limits.max_distance_m = o.max_distance_m;
+  const std::string mode_name = o.mode.empty() ? drone.uwb_mode() : o.mode;
+  const auto mode = uwb::parse_mode(mode_name);
+  if (!mode) {
+    throw std::runtime_error("config drone '" + drone.id() + "': uwb_mode '" + mode_name +
+                             "' is not one of tlv, shell, lines, auto");
+  }
+  lo.mode = *mode;
+  lo.session.format = lo.mode == uwb::Mode::kLines ? uwb::Format::kLines : uwb::Format::kLec;
+  const double max_m = o.max_distance_m > 0 ? o.max_distance_m : drone.uwb_max_range_m();
+  if (!(max_m > 0)) {
+    throw std::runtime_error("config drone '" + drone.id() + "': uwb_max_range_m must be > 0");
+  }
+  lo.session.limits.max_distance_m = max_m;
+  const double poll_hz = o.poll_hz > 0 ? o.poll_hz : drone.uwb_poll_hz();
+  if (!(poll_hz > 0 && poll_hz <= 1000)) {
+    throw std::runtime_error("config drone '" + drone.id() + "': uwb_poll_hz must be in (0, 1000]");
+  }
+  lo.session.poll_period = std::chrono::milliseconds(std::max<long>(1, std::lround(1000.0 / poll_hz)));
+  lo.session.response_timeout = std::max(std::chrono::milliseconds(200), 2 * lo.session.poll_period);
+  const bool allow_unknown = o.allow_unknown || drone.uwb_allow_unknown();
 
   std::map<uint16_t, std::string> gds;
   for (const auto& gd : cfg.gd()) gds[static_cast<uint16_t>(gd.uwb_address())] = gd.id();
-  const auto latency_ns = static_cast<int64_t>(drone.uwb_latency_ms() * 1e6);
+  const double latency_ms = o.latency_ms >= 0            ? o.latency_ms
+                            : drone.has_uwb_latency_ms() ? drone.uwb_latency_ms()
+                                                         : uwb::default_latency_ms(lo.mode, lo.baud, poll_hz);
+  const char* latency_from = o.latency_ms >= 0 ? "--latency-ms" : drone.has_uwb_latency_ms() ? "config" : "default";
+  const auto latency_ns = static_cast<int64_t>(latency_ms * 1e6);
 
   Service svc(kKind, o.common, cfg, shutdown);
-  uwb::RangeMapper mapper(gds, latency_ns);
+  uwb::RangeMapper mapper(gds, latency_ns, allow_unknown);
   RangePublisher publisher(svc, drone_id, mapper);
   uwb::StreamStats stats;
   uwb::DeviceLink link(lo, SystemClock::instance(), stats,
                        [&](const uwb::Epoch& e, int64_t arrival_ns) { publisher.on_epoch(e, arrival_ns); });
-  spdlog::info("drone '{}': UWB device {} ({} baud, mode {}), {} GDs, latency {} ms, max {} m",
-               drone_id, lo.device, lo.baud, o.mode, gds.size(), drone.uwb_latency_ms(),
-               o.max_distance_m);
+  spdlog::info("drone '{}': UWB device {} ({} baud, mode {}{}), {} GDs{}, latency {:.1f} ms ({}), "
+               "max {} m",
+               drone_id, lo.device, lo.baud, mode_name,
+               lo.mode == uwb::Mode::kTlv || lo.mode == uwb::Mode::kAuto
+                   ? fmt::format(", poll {} Hz", poll_hz)
+                   : std::string(),
+               gds.size(), allow_unknown ? " (unknown addresses published)" : "", latency_ms,
+               latency_from, max_m);
 
   std::atomic<bool> io_failed{false};
   std::thread io([&] {
@@ -133,11 +163,11 @@ int run(const Options& o, ShutdownSignal& shutdown) {
   } join_on_exit{shutdown, io};
 
   svc.health().set_state(uavloc_SERVICE_DEGRADED);  // until the device streams
-  svc.every(std::chrono::milliseconds(250), [&] { mirror(svc.health(), stats, mapper, link); });
+  svc.every(std::chrono::milliseconds(250), [&] { mirror(svc.health(), lo.mode, stats, mapper, link); });
   const int rc = svc.run();
   shutdown.request();
   io.join();
-  mirror(svc.health(), stats, mapper, link);
+  mirror(svc.health(), lo.mode, stats, mapper, link);
   svc.health().set_state(uavloc_SERVICE_STOPPING);
   spdlog::info("stopped: {} bytes, {} lines, {} ranges, {} published, {} unknown address, "
                "{} reconnects",
@@ -153,10 +183,13 @@ int main(int argc, char** argv) {
   CLI::App app{
       "uavloc-gateway-uwb: bridges the drone's UWB tag (DecaWave DWM1001, PANS firmware, UART) onto\n"
       "the RangeSample topic, one sample per anchor (GD) distance.\n"
-      "Shell mode: enters the PANS shell (\"\\r\\r\"), streams 'lec', parses every line; on exit stops the\n"
-      "stream and sends 'quit' so the module is back in TLV mode. A missing or vanished device is\n"
-      "reopened with backoff (100 ms doubling to 2 s). UWB addresses map to GD ids through the station\n"
-      "config's gd list; stamps are arrival time minus the config's drone.uwb_latency_ms."};
+      "TLV mode: polls dwm_loc_get (0C 00) at --poll-hz and decodes the 0x49 ranging block (distances\n"
+      "in mm, quality carried). Shell mode: enters the PANS shell (\"\\r\\r\"), streams 'lec', parses every\n"
+      "line; on exit stops the stream and sends 'quit' so the module is back in TLV mode. Auto: one TLV\n"
+      "probe; an answer selects tlv, else shell. A missing or vanished device is reopened with backoff\n"
+      "(100 ms doubling to 2 s). UWB addresses map to GD ids through the station config's gd list;\n"
+      "stamps are arrival time minus the pipeline latency (config drone.uwb_latency_ms, or the mode's\n"
+      "measured default). Every setting defaults to the config's drone (uwb_* fields)."};
   Options o;
   add_common_options(app, o.common);
   app.add_option("--device", o.device,
@@ -174,14 +207,26 @@ int main(int argc, char** argv) {
           },
           "BAUD"));
   app.add_option("--mode", o.mode,
-                 "Device protocol: 'shell' = PANS shell, lec streaming; 'lines' = a board that prints "
-                 "'<hex address>,<distance_m>[,<quality>]' lines unprompted")
-      ->check(CLI::IsMember({"shell", "lines"}))
-      ->capture_default_str();
+                 "Device protocol: 'tlv' = binary API, dwm_loc_get polled; 'shell' = PANS shell, lec "
+                 "streaming; 'lines' = a board that prints '<hex address>,<distance_m>[,<quality>]' "
+                 "lines unprompted; 'auto' = probe with one TLV request (default: the config's "
+                 "drone.uwb_mode, auto)")
+      ->check(CLI::IsMember({"tlv", "shell", "lines", "auto"}));
+  app.add_option("--poll-hz", o.poll_hz,
+                 "TLV mode: dwm_loc_get requests per second (default: the config's drone.uwb_poll_hz, 20)")
+      ->check(CLI::Range(0.1, 1000.0));
   app.add_option("--max-distance-m", o.max_distance_m,
-                 "Distances above this are rejected (counted in 'rejected')")
-      ->check(CLI::Range(0.1, 10000.0))
-      ->capture_default_str();
+                 "Distances above this are rejected, counted in 'rejected' (default: the config's "
+                 "drone.uwb_max_range_m, 100)")
+      ->check(CLI::Range(0.1, 10000.0));
+  app.add_flag("--allow-unknown", o.allow_unknown,
+               "Publish ranges from addresses that are no configured GD, as gd_id \"uwb-<addr>\" "
+               "(default: the config's drone.uwb_allow_unknown)");
+  app.add_option("--latency-ms", o.latency_ms,
+                 "Pipeline latency subtracted from arrival stamps (default: the config's "
+                 "drone.uwb_latency_ms when set, else the mode's measured default, e.g. 37 ms for tlv "
+                 "at 20 Hz and 16 ms for shell at 115200 baud)")
+      ->check(CLI::Range(0.0, 10000.0));
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, kKind);
   return run_main(kKind, [&] { return run(o, shutdown); });

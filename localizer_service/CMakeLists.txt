@@ -5,7 +5,11 @@ add_library(uavloc_localization STATIC
   src/associator.cpp
   src/algorithm.cpp
   src/localizer.cpp
-  src/lsq.cpp)
+  src/lsq.cpp
+  src/paper.cpp
+  src/robust.cpp
+  src/time_offset.cpp
+  src/shard.cpp)
 # The runtime's include directory is used for uavloc/runtime/clock.hpp only (header-only): linking
 # uavloc_runtime would pull DDS into a library that must not depend on it.
 target_include_directories(uavloc_localization

@@ -6,13 +6,17 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 #include <cstdlib>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include "uavloc/localization/localizer.hpp"
+#include "uavloc/localization/shard.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -21,10 +25,16 @@ namespace loc = uavloc::localization;
 constexpr const char* kKind = "localizer";
 
 struct Options {
-  std::vector<std::string> algorithms{"lsq"};
-  double range_latency_ms = 0;
+  std::vector<std::string> algorithms;  // empty: localizer.algorithms of the config, else all
+  std::optional<double> range_latency_ms;  // unset: localizer.range_latency_ms
   double pending_timeout_s = 5;
+  std::string shard = "0/1";
+  bool apply_time_offset = false;
 };
+
+// Bias of the signed time-offset counter (ServiceHealth counters are unsigned): value - 1e6 is the
+// offset in microseconds (clamped to +-1 s).
+constexpr int64_t kOffsetBias_us = 1000000;
 
 loc::Pose to_pose(const uavloc_DronePose& d) {
   loc::Pose p;
@@ -85,16 +95,42 @@ std::string algorithm_help() {
 loc::LocalizerParams params_of(const uavloc::config::StationConfig& cfg, const Options& opt) {
   const auto& l = cfg.localizer();
   loc::LocalizerParams p;
-  p.association.latency_s = opt.range_latency_ms * 1e-3;
+  p.association.latency_s = opt.range_latency_ms.value_or(l.range_latency_ms()) * 1e-3;
+  if (p.association.latency_s < 0)
+    throw std::invalid_argument("localizer.range_latency_ms must not be negative");
   p.association.max_pose_gap_s = l.max_pose_gap_s();
   p.association.pose_buffer_s = l.pose_buffer_s();
   p.association.pending_timeout_s = opt.pending_timeout_s;
   p.algorithm.min_ground_distance_m = l.min_ground_distance_m();
   p.algorithm.eps_s_m = cfg.error_model().eps_s_m();
   p.algorithm.gamma_d_m = uavloc::config::gamma_d_m(cfg);  // until MissionState says otherwise
+  p.algorithm.gamma_h_m = uavloc::config::gamma_h_m(cfg);
+  p.algorithm.target_ground_m = l.target_ground_distance_m();
+  p.algorithm.ground_tolerance_m = l.ground_tolerance_m();
+  p.algorithm.min_angle_deg = l.min_angle_deg();
+  if (l.robust_loss() != "huber" && l.robust_loss() != "cauchy")
+    throw std::invalid_argument("localizer.robust_loss '" + l.robust_loss() +
+                                "': expected \"huber\" or \"cauchy\"");
+  p.algorithm.robust_huber = l.robust_loss() == "huber";
+  p.algorithm.robust_loss_scale = l.robust_loss_scale();
+  p.algorithm.robust_min_d_over_h = l.robust_min_d_over_h();
+  if (!(p.algorithm.target_ground_m > 0) || !(p.algorithm.ground_tolerance_m > 0) ||
+      !(p.algorithm.robust_loss_scale > 0) || p.algorithm.min_angle_deg < 0 ||
+      p.algorithm.min_angle_deg > 60)
+    throw std::invalid_argument("localizer: target_ground_distance_m, ground_tolerance_m and "
+                                "robust_loss_scale must be > 0, min_angle_deg in [0, 60]");
   p.provisional_period_s = l.provisional_period_s();
   p.final_grace_s = l.final_grace_s();
   p.algorithms = opt.algorithms;
+  if (p.algorithms.empty()) p.algorithms.assign(l.algorithms().begin(), l.algorithms().end());
+  if (p.algorithms.empty())
+    for (const auto& a : loc::algorithms()) p.algorithms.emplace_back(a.name);
+  for (const auto& a : p.algorithms)
+    if (!loc::find_algorithm(a))
+      throw std::invalid_argument("unknown algorithm '" + a + "' (localizer.algorithms)");
+  p.estimate_time_offset = true;
+  p.apply_time_offset = opt.apply_time_offset || l.apply_time_offset();
+  p.time_offset_search_s = l.time_offset_search_s();
   return p;
 }
 
@@ -102,8 +138,15 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   uavloc::setup_logging(common.log_level, kKind);
   const auto cfg = uavloc::config::load(common.config_path);
 
+  std::string shard_error;
+  const auto shard = loc::parse_shard(opt.shard, &shard_error);
+  if (!shard) throw std::invalid_argument(shard_error);
   std::vector<loc::GroundDeviceInfo> gds;
-  for (const auto& g : cfg.gd()) gds.push_back({g.id(), uavloc::config::gd_height_m(cfg, g)});
+  for (const auto& g : cfg.gd())
+    if (shard->owns(g.id())) gds.push_back({g.id(), uavloc::config::gd_height_m(cfg, g)});
+  if (gds.empty())
+    throw std::invalid_argument("shard " + opt.shard + " owns none of the config's " +
+                                std::to_string(cfg.gd_size()) + " GDs (use fewer shards)");
   const loc::LocalizerParams params = params_of(cfg, opt);
   loc::Localizer localizer(gds, params, uavloc::SystemClock::instance());
 
@@ -123,6 +166,22 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   auto& c_measurements = health.counter("measurements");
   auto& c_pending = health.counter("pending_ranges");
   auto& c_published = health.counter("estimates_published");
+  auto& c_other_shard = health.counter("ranges_other_shard");
+  auto& c_offset = health.counter("uwb_offset_us_plus_1e6");
+  auto& c_offset_gds = health.counter("uwb_offset_gds");
+  auto& c_offset_applied = health.counter("uwb_offset_applied");
+  c_offset = kOffsetBias_us;
+  c_offset_applied = params.apply_time_offset ? 1 : 0;
+  uint64_t other_shard = 0;
+  bool offset_logged = false;
+  auto report_offset = [&] {
+    if (const auto& t = localizer.time_offset()) {
+      const auto us = static_cast<int64_t>(std::llround(t->offset_s * 1e6));
+      c_offset = static_cast<uint64_t>(std::clamp<int64_t>(us, -kOffsetBias_us, kOffsetBias_us) +
+                                       kOffsetBias_us);
+      c_offset_gds = t->gds;
+    }
+  };
   std::vector<std::atomic<uint64_t>*> c_rejected;
   for (size_t i = 0; i < loc::kRejectReasonCount; ++i)
     c_rejected.push_back(&health.counter(
@@ -134,9 +193,11 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
       ++c_published;
       if (u.status == loc::Status::kFinal) {
         const auto& e = std::get<loc::Estimate>(u.result);
-        spdlog::info("FINAL {} {}: x={:.2f} y={:.2f} z={:.2f} m, bound {:.2f} m, {} measurements",
+        // The IDL has no slot for the Cramer-Rao bound: it is logged here (robust only).
+        spdlog::info("FINAL {} {}: x={:.2f} y={:.2f} z={:.2f} m, bound {:.2f} m, {} measurements{}",
                      u.gd_id, u.algorithm, e.xy_m.x(), e.xy_m.y(), u.z_m, e.bound_m,
-                     e.measurements_used);
+                     e.measurements_used,
+                     std::isfinite(e.crb_m) ? fmt::format(", CRB {:.3f} m", e.crb_m) : "");
       } else if (u.status == loc::Status::kFailed) {
         spdlog::info("FAILED {} {}: {}", u.gd_id, u.algorithm,
                      std::get<loc::NotLocalized>(u.result).reason);
@@ -147,6 +208,18 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
     c_ranges = st.ranges;
     c_measurements = st.measurements;
     c_pending = localizer.pending_ranges();
+    c_other_shard = other_shard;
+    report_offset();
+    const bool finalized = localizer.finalized();
+    if (finalized && !offset_logged) {
+      if (const auto& t = localizer.time_offset()) {
+        spdlog::info("UWB-to-pose time offset: {:+.1f} ms from {} GDs (residuals {:.3f} m^2, "
+                     "{:.3f} at 0), {}",
+                     t->offset_s * 1e3, t->gds, t->rss_m2, t->rss_at_zero_m2,
+                     params.apply_time_offset ? "applied" : "not applied");
+      }
+    }
+    offset_logged = finalized;
     for (size_t i = 0; i < loc::kRejectReasonCount; ++i) *c_rejected[i] = st.rejected[i];
   };
 
@@ -161,7 +234,12 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   svc.on_readable(range_rc.handle(), [&] {
     ranges.reader.take(
         [&](const dds::Sample<uavloc_RangeSample>& s) {
-          if (s.info.valid_data) localizer.add_range(to_range(s.data));
+          if (!s.info.valid_data) return;
+          if (!shard->owns(s.data.gd_id)) {
+            ++other_shard;  // another shard's GD: not an association failure
+            return;
+          }
+          localizer.add_range(to_range(s.data));
         },
         range_rc.handle());
     publish();
@@ -196,13 +274,21 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
     publish();
   });
   svc.every(std::chrono::milliseconds(100), publish);
+  svc.every(std::chrono::seconds(5), [&] {
+    if (localizer.finalized()) return;  // estimated once more at finalization
+    localizer.update_time_offset();
+    report_offset();
+  });
 
   std::string names;
   for (const auto& a : params.algorithms) names += (names.empty() ? "" : ",") + a;
-  spdlog::info("localizing {} GDs with {} (d_min {:.1f} m, max pose gap {:.2f} s, range latency "
-               "{:.1f} ms)",
-               gds.size(), names, params.algorithm.min_ground_distance_m,
-               params.association.max_pose_gap_s, opt.range_latency_ms);
+  spdlog::info("localizing {} GDs (shard {}) with {} (d_min {:.1f} m, d {:.1f} +- {:.1f} m, beta "
+               "{:.0f} deg, max pose gap {:.2f} s, range latency {:.1f} ms, time offset {})",
+               gds.size(), opt.shard, names, params.algorithm.min_ground_distance_m,
+               params.algorithm.target_ground_m, params.algorithm.ground_tolerance_m,
+               params.algorithm.min_angle_deg, params.association.max_pose_gap_s,
+               params.association.latency_s * 1e3,
+               params.apply_time_offset ? "estimated and applied" : "estimated, not applied");
   return svc.run();
 }
 
@@ -223,15 +309,25 @@ int main(int argc, char** argv) {
   Options opt;
   std::vector<std::string> names;
   for (const auto& a : loc::algorithms()) names.emplace_back(a.name);
-  app.add_option("--algorithm", opt.algorithms, algorithm_help())
+  app.add_option("--algorithms,--algorithm", opt.algorithms,
+                 algorithm_help() + "\nDefault: localizer.algorithms of the config, else all of "
+                                    "them (the dashboard's default --primary is lsq; the demo's "
+                                    "best is robust)")
       ->delimiter(',')
-      ->check(CLI::IsMember(names))
-      ->capture_default_str();
+      ->check(CLI::IsMember(names));
   app.add_option("--range-latency-ms", opt.range_latency_ms,
                  "Extra latency subtracted from RangeSample stamps before the pose lookup (the "
-                 "gateway already subtracts drone.uwb_latency_ms)")
-      ->check(CLI::NonNegativeNumber)
+                 "gateway already subtracts drone.uwb_latency_ms). Default: "
+                 "localizer.range_latency_ms (0)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--shard", opt.shard,
+                 "k/N: localize only the GDs whose stable hash (FNV-1a of gd_id) is k mod N, "
+                 "0 <= k < N; N localizers with 0/N .. N-1/N cover every GD exactly once")
       ->capture_default_str();
+  app.add_flag("--apply-time-offset", opt.apply_time_offset,
+               "Apply the UWB-to-pose time offset estimated from the data (re-times every "
+               "measurement by it; it is always estimated and reported in ServiceHealth as "
+               "uwb_offset_us_plus_1e6 = offset_us + 1000000). Also localizer.apply_time_offset");
   app.add_option("--pending-timeout-s", opt.pending_timeout_s,
                  "How long a range newer than the drone's newest pose waits for a pose before it "
                  "is rejected (rejected_no_pose)")

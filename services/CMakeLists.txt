@@ -17,5 +17,6 @@ target_link_libraries(uavloc_runtime
   PUBLIC uavloc_msgs uavloc_proto CycloneDDS::ddsc spdlog::spdlog CLI11::CLI11 Threads::Threads)
 
 add_subdirectory(field_sim)
+add_subdirectory(planner)
 add_subdirectory(survey)
 add_subdirectory(health_check)

@@ -24,6 +24,7 @@ std::optional<Pose> PoseTracker::on_message(const mavlink_message_t& msg, int64_
       last_heartbeat_ns_ = arrival_ns;
       link_ = Link::kOk;
       armed_ = (hb.base_mode & MAV_MODE_FLAG_SAFETY_ARMED) != 0;
+      if (armed_ && autopilot_home_) home_locked_ = true;
     } else if (!target_ || msg.sysid != *target_) {
       ++stats_.other_systems;
     }
@@ -48,7 +49,32 @@ std::optional<Pose> PoseTracker::on_message(const mavlink_message_t& msg, int64_
       mavlink_home_position_t h;
       mavlink_msg_home_position_decode(&msg, &h);
       ++stats_.home_positions;
-      autopilot_home_ = geo::Geodetic{h.latitude * 1e-7, h.longitude * 1e-7, h.altitude * 1e-3};
+      const geo::Geodetic home{h.latitude * 1e-7, h.longitude * 1e-7, h.altitude * 1e-3};
+      if (params_.home_from_autopilot) {
+        if (home_locked_) {
+          const Eigen::Vector3d d = home_.to_enu(home);
+          if (d.norm() > 0.01) ++stats_.home_changes_ignored;
+          return std::nullopt;
+        }
+        home_ = geo::EnuFrame(home);
+        if (armed_) home_locked_ = true;
+      }
+      autopilot_home_ = home;
+      return std::nullopt;
+    }
+    case MAVLINK_MSG_ID_SYSTEM_TIME: {
+      mavlink_system_time_t st;
+      mavlink_msg_system_time_decode(&msg, &st);
+      time_.on_system_time(st.time_unix_usec, st.time_boot_ms, arrival_ns);
+      return std::nullopt;
+    }
+    case MAVLINK_MSG_ID_TIMESYNC: {
+      mavlink_timesync_t ts;
+      mavlink_msg_timesync_decode(&msg, &ts);
+      // An answer to one of our requests: tc1 is the autopilot's boot time (ns), ts1 our send time.
+      if (ts.tc1 > 0 && ts.ts1 <= arrival_ns && ts.ts1 > arrival_ns - params_.timesync_max_age_ns) {
+        time_.on_timesync(ts.ts1, ts.tc1, arrival_ns);
+      }
       return std::nullopt;
     }
     case MAVLINK_MSG_ID_GLOBAL_POSITION_INT: {
@@ -67,7 +93,7 @@ std::optional<Pose> PoseTracker::on_message(const mavlink_message_t& msg, int64_
       p.v_acc_m = v_acc_m_;
       p.link = link_;
       p.armed = armed_;
-      p.usable = link_ == Link::kOk && (!gps_seen_ || fix_type_ >= GPS_FIX_TYPE_3D_FIX);
+      p.usable = link_ == Link::kOk && (!gps_seen_ || fix_type_ >= GPS_FIX_TYPE_3D_FIX) && home_known();
       p.seq = seq_++;
       return p;
     }

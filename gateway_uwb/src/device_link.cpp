@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <optional>
 #include <thread>
 
 #include "uavloc/uwb/serial_port.hpp"
@@ -48,6 +49,8 @@ void DeviceLink::run(const std::function<bool()>& stop_requested) {
   bool ever_opened = false;
   bool failing = false;  // in a series of failed opens (logged once at warn)
   std::vector<char> buf(4096);
+  bool gap_open = false;  // the device was lost and does not stream again yet
+  int64_t lost_at_ns = 0;
 
   while (!stop_requested()) {
     state_ = State::kWaiting;
@@ -103,9 +106,18 @@ void DeviceLink::run(const std::function<bool()>& stop_requested) {
       if (!lost.empty()) break;
       session->on_tick(clock_.now_ns());
       state_ = session->streaming() ? State::kStreaming : State::kConnected;
+      if (gap_open && session->streaming()) {
+        const int64_t gap_ns = clock_.now_ns() - lost_at_ns;
+        stats_.gap_ms += static_cast<uint64_t>(std::max<int64_t>(0, gap_ns / 1'000'000));
+        spdlog::info("uwb: {} streaming again after a gap of {:.1f} s", opt_.device, gap_ns * 1e-9);
+        set_error(fmt::format("{}; streaming again after {:.1f} s", last_error(), gap_ns * 1e-9));
+        gap_open = false;
+      }
     }
     if (!lost.empty()) {
       ++stats_.disconnects;
+      if (!gap_open) lost_at_ns = clock_.now_ns();
+      gap_open = true;
       spdlog::warn("uwb: lost {} ({}); reopening", opt_.device, lost);
       set_error(opt_.device + ": " + lost);
       if (!pause(backoff.next(), stop_requested)) break;

@@ -188,12 +188,13 @@ std::string_view to_string(Format f) {
     case Format::kLes: return "les";
     case Format::kLep: return "lep";
     case Format::kLines: return "lines";
+    case Format::kTlv: return "tlv";
   }
   return "?";
 }
 
 std::optional<Format> parse_format(std::string_view name) {
-  for (Format f : {Format::kLec, Format::kLes, Format::kLep, Format::kLines}) {
+  for (Format f : {Format::kLec, Format::kLes, Format::kLep, Format::kLines, Format::kTlv}) {
     if (to_string(f) == name) return f;
   }
   return std::nullopt;
@@ -436,6 +437,7 @@ LineResult parse_line(Format f, std::string_view line, const ParseLimits& limits
     case Format::kLes: return parse_les(line, limits);
     case Format::kLep: return parse_lep(line, limits);
     case Format::kLines: return parse_lines(line, limits);
+    case Format::kTlv: break;  // binary: TlvDecoder
   }
   LineResult r;
   r.add(ParseError::kNotARecord);

@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
+#include "uavloc/runtime/clock.hpp"
 #include "uavloc/uwb/serial_port.hpp"
 
 namespace uavloc::uwb {
@@ -34,34 +37,52 @@ std::string_view to_string(Mode m) {
   switch (m) {
     case Mode::kShell: return "shell";
     case Mode::kLines: return "lines";
+    case Mode::kTlv: return "tlv";
+    case Mode::kAuto: return "auto";
   }
   return "?";
 }
 
 std::optional<Mode> parse_mode(std::string_view name) {
-  for (Mode m : {Mode::kShell, Mode::kLines}) {
+  for (Mode m : {Mode::kShell, Mode::kLines, Mode::kTlv, Mode::kAuto}) {
     if (to_string(m) == name) return m;
   }
   return std::nullopt;
 }
 
 void StreamStats::for_each(
-    const std::function<void(const std::string& name, uint64_t value)>& fn) const {
+    Mode mode, const std::function<void(const std::string& name, uint64_t value)>& fn) const {
+  const bool text = mode != Mode::kTlv;
+  const bool binary = mode == Mode::kTlv || mode == Mode::kAuto;
   fn("bytes", bytes);
-  fn("lines", lines);
-  fn("overlong_lines", overlong_lines);
+  if (text) {
+    fn("lines", lines);
+    fn("overlong_lines", overlong_lines);
+  }
   fn("epochs", epochs);
   fn("ranges", ranges);
   fn("rejected", rejected);
   for (size_t k = 0; k < kParseErrorCount; ++k) {
     fn("parse_" + std::string(to_string(static_cast<ParseError>(k))), parse[k]);
   }
-  fn("handshakes", handshakes);
-  fn("handshake_retries", handshake_retries);
-  fn("stream_restarts", stream_restarts);
+  if (text) {
+    fn("handshakes", handshakes);
+    fn("handshake_retries", handshake_retries);
+    fn("stream_restarts", stream_restarts);
+  }
   fn("open_failures", open_failures);
   fn("disconnects", disconnects);
   fn("reconnects", reconnects);
+  fn("gap_ms", gap_ms);
+  fn("device_resets", device_resets);
+  if (binary) {
+    fn("tlv_requests", tlv_requests);
+    fn("tlv_timeouts", tlv_timeouts);
+    fn("tlv_repeats", tlv_repeats);
+    for (size_t k = 1; k <= tlv::kStatusCount; ++k) {
+      fn("tlv_err_" + std::string(tlv::status_name(static_cast<uint8_t>(k))), tlv_status[k]);
+    }
+  }
 }
 
 // --- LineHandler ------------------------------------------------------------------------------
@@ -153,13 +174,29 @@ void ShellSession::on_bytes(std::string_view bytes, int64_t arrival_ns) {
   if (state_ == State::kStreaming || state_ == State::kStopped) {
     assembler_.feed(bytes, [&](std::string_view line) { on_line(line, arrival_ns); });
   }
+  // A banner inside this chunk restarted the handshake: the prompt that follows it may be in the
+  // same chunk, already consumed by the assembler as a partial line.
+  if (state_ == State::kHandshake && assembler_.partial().find(LineAssembler::kPrompt) != std::string_view::npos) {
+    assembler_.reset();
+    enter_streaming(arrival_ns);
+  }
   stats_.overlong_lines += assembler_.overlong() - overlong_before;
+}
+
+bool ShellSession::is_boot_banner(std::string_view line) const {
+  return line.substr(0, 8) == "DWM1001 ";
 }
 
 void ShellSession::on_line(std::string_view line, int64_t arrival_ns) {
   ++stats_.lines;
   if (state_ != State::kStreaming) return;
   if (line.empty() || line == command_ || line == "quit") return;  // prompts, echo of our command
+  if (is_boot_banner(line)) {
+    ++stats_.device_resets;
+    spdlog::warn("uwb: boot banner while streaming: the module was reset; re-entering the shell");
+    send_handshake(arrival_ns);
+    return;
+  }
   handler_.handle(line, arrival_ns);
 }
 
@@ -206,11 +243,176 @@ void LinesSession::on_bytes(std::string_view bytes, int64_t arrival_ns) {
   stats_.overlong_lines += assembler_.overlong() - overlong_before;
 }
 
+double default_latency_ms(Mode mode, int baud, double poll_hz) {
+  const double ms_per_byte = 10.0 * 1000.0 / std::max(baud, 1);
+  constexpr double kLeMs = 3.0;               // le_us=3082 in PANS's les output
+  constexpr double kLecLineBytes = 150;       // 4 anchors + POS + CRLF
+  constexpr double kLocGetBytes = 2 + 101;    // request + 4-anchor response
+  constexpr double kEpochMs = 100;            // PANS default update rate 10 Hz
+  switch (mode) {
+    case Mode::kShell: return kLeMs + kLecLineBytes * ms_per_byte;
+    case Mode::kLines: return 24 * ms_per_byte;
+    case Mode::kTlv:
+    case Mode::kAuto: {
+      const double poll_ms = poll_hz > 0 ? 1000.0 / poll_hz : kEpochMs;
+      return std::min(poll_ms, kEpochMs) / 2 + kLeMs + kLocGetBytes * ms_per_byte;
+    }
+  }
+  return 0;
+}
+
+// --- TlvSession -------------------------------------------------------------------------------
+
+TlvSession::TlvSession(int fd, SessionOptions opt, StreamStats& stats, EpochSink sink)
+    : fd_(fd),
+      opt_(opt),
+      stats_(stats),
+      sink_(std::move(sink)),
+      decoder_(opt.limits),
+      log_limiter_(ms_to_ns(opt.error_log_period)) {}
+
+void TlvSession::start(int64_t now_ns) {
+  spdlog::info("uwb: TLV mode, polling dwm_loc_get every {} ms", opt_.poll_period.count());
+  send_request(now_ns);
+}
+
+void TlvSession::send_request(int64_t now_ns) {
+  outstanding_ = true;
+  sent_ns_ = now_ns;
+  next_poll_ns_ = now_ns + ms_to_ns(opt_.poll_period);
+  ++stats_.tlv_requests;
+  if (!write_all(fd_, tlv::kLocGetRequest)) spdlog::warn("uwb: writing dwm_loc_get failed");
+}
+
+void TlvSession::account_errors(int64_t now_ns) {
+  const auto errs = decoder_.take_errors();
+  for (size_t k = 0; k < kParseErrorCount; ++k) {
+    if (errs[k] == 0) continue;
+    stats_.parse[k] += errs[k];
+    if (const uint64_t n = log_limiter_.hit(k, now_ns)) {
+      spdlog::warn("uwb tlv: {} frame data ({} since the last report)",
+                   to_string(static_cast<ParseError>(k)), n);
+    }
+  }
+}
+
+void TlvSession::on_response(const tlv::Response& r, int64_t arrival_ns) {
+  outstanding_ = false;
+  answered_ = true;
+  consecutive_timeouts_ = 0;
+  if (r.status != 0) {
+    stats_.count_status(r.status);
+    if (const uint64_t n = log_limiter_.hit(kParseErrorCount + r.status, arrival_ns)) {
+      spdlog::warn("uwb tlv: dwm_loc_get answered error {} ({}), {} since the last report", r.status,
+                   tlv::status_name(r.status), n);
+    }
+    return;
+  }
+  if (r.raw_ranges == last_raw_) {
+    ++stats_.tlv_repeats;
+    return;
+  }
+  last_raw_ = r.raw_ranges;
+  stats_.rejected += r.rejected;
+  ++stats_.epochs;
+  stats_.ranges += r.epoch.ranges.size();
+  if (sink_ && !stopped_) sink_(r.epoch, arrival_ns);
+}
+
+void TlvSession::on_bytes(std::string_view bytes, int64_t arrival_ns) {
+  stats_.bytes += bytes.size();
+  decoder_.feed(bytes, [&](const tlv::Response& r) { on_response(r, arrival_ns); });
+  account_errors(arrival_ns);
+  // Shell text: the module is in its shell (left there, or rebooted into it).
+  // (A window longer than any lec line: one whole line is always inside it.)
+  constexpr size_t kWindow = 512;
+  text_tail_.append(bytes.substr(bytes.size() > kWindow ? bytes.size() - kWindow : 0));
+  if (text_tail_.size() > kWindow) text_tail_.erase(0, text_tail_.size() - kWindow);
+  const bool banner = text_tail_.find("DWM1001 ") != std::string::npos;
+  const bool prompt = text_tail_.find(LineAssembler::kPrompt) != std::string::npos ||
+                      text_tail_.find("DIST,") != std::string::npos;  // or a lec stream
+  if ((banner || prompt) && !stopped_) {
+    text_tail_.clear();
+    if (banner) ++stats_.device_resets;
+    // Once a second at most: our own "\r" makes an idle shell print one more prompt, and a second
+    // "quit" typed into TLV mode would be read as the start of a TLV frame.
+    if (last_shell_exit_ns_ == 0 || arrival_ns - last_shell_exit_ns_ >= kNsPerSec) {
+      last_shell_exit_ns_ = arrival_ns;
+      spdlog::warn("uwb tlv: shell text on the wire{}; sending quit to return to TLV mode",
+                   banner ? " (boot banner: the module was reset)" : "");
+      if (!write_all(fd_, kShellExit)) spdlog::warn("uwb: writing quit failed");
+      outstanding_ = false;  // the request was typed into the shell, no answer will come
+      next_poll_ns_ = arrival_ns + ms_to_ns(opt_.response_timeout);
+    }
+  }
+}
+
+void TlvSession::on_tick(int64_t now_ns) {
+  if (stopped_) return;
+  if (outstanding_ && now_ns - sent_ns_ >= ms_to_ns(opt_.response_timeout)) {
+    outstanding_ = false;
+    ++stats_.tlv_timeouts;
+    ++consecutive_timeouts_;
+    decoder_.flush_partial();
+    account_errors(now_ns);
+    if (const uint64_t n = log_limiter_.hit(kParseErrorCount + 16, now_ns)) {
+      spdlog::warn("uwb tlv: no response to dwm_loc_get within {} ms ({} since the last report)",
+                   opt_.response_timeout.count(), n);
+    }
+  }
+  if (!outstanding_ && now_ns >= next_poll_ns_) send_request(now_ns);
+}
+
+// --- AutoSession ------------------------------------------------------------------------------
+
+AutoSession::AutoSession(int fd, SessionOptions opt, StreamStats& stats, EpochSink sink)
+    : fd_(fd), opt_(opt), stats_(stats), sink_(std::move(sink)), probe_(opt.limits) {}
+
+void AutoSession::start(int64_t now_ns) {
+  probe_sent_ns_ = now_ns;
+  ++stats_.tlv_requests;
+  if (!write_all(fd_, tlv::kLocGetRequest)) spdlog::warn("uwb: writing the TLV probe failed");
+}
+
+void AutoSession::choose(Mode m, int64_t now_ns) {
+  detected_ = m;
+  spdlog::info("uwb auto: {}", m == Mode::kTlv ? "the module answered the TLV probe: TLV mode"
+                                               : "no TLV answer to the probe: shell mode");
+  inner_ = make_session(m, fd_, opt_, stats_, sink_);
+  inner_->start(now_ns);
+}
+
+void AutoSession::on_bytes(std::string_view bytes, int64_t arrival_ns) {
+  if (inner_) {
+    inner_->on_bytes(bytes, arrival_ns);
+    return;
+  }
+  stats_.bytes += bytes.size();
+  bool answered = false;
+  probe_.feed(bytes, [&](const tlv::Response&) { answered = true; });
+  if (answered) choose(Mode::kTlv, arrival_ns);
+}
+
+void AutoSession::on_tick(int64_t now_ns) {
+  if (inner_) {
+    inner_->on_tick(now_ns);
+  } else if (now_ns - probe_sent_ns_ >= ms_to_ns(opt_.probe_timeout)) {
+    ++stats_.tlv_timeouts;
+    choose(Mode::kShell, now_ns);
+  }
+}
+
+void AutoSession::stop() {
+  if (inner_) inner_->stop();
+}
+
 std::unique_ptr<Session> make_session(Mode mode, int fd, const SessionOptions& opt,
                                       StreamStats& stats, EpochSink sink) {
   switch (mode) {
     case Mode::kShell: return std::make_unique<ShellSession>(fd, opt, stats, std::move(sink));
     case Mode::kLines: return std::make_unique<LinesSession>(opt, stats, std::move(sink));
+    case Mode::kTlv: return std::make_unique<TlvSession>(fd, opt, stats, std::move(sink));
+    case Mode::kAuto: return std::make_unique<AutoSession>(fd, opt, stats, std::move(sink));
   }
   return nullptr;
 }

@@ -11,6 +11,15 @@ double ground_distance_m(double slant_m, double waypoint_z_m, double gd_z_m) {
   return std::sqrt(std::max(0.0, slant_m * slant_m - dz * dz));
 }
 
+bool canonical_less(const Measurement& a, const Measurement& b) {
+  if (a.stamp_ns != b.stamp_ns) return a.stamp_ns < b.stamp_ns;
+  if (a.drone_id != b.drone_id) return a.drone_id < b.drone_id;
+  if (a.slant_m != b.slant_m) return a.slant_m < b.slant_m;
+  for (int i = 0; i < 3; ++i)
+    if (a.waypoint_m(i) != b.waypoint_m(i)) return a.waypoint_m(i) < b.waypoint_m(i);
+  return false;
+}
+
 std::string_view to_string(RejectReason r) {
   switch (r) {
     case RejectReason::kBadSlant: return "bad_slant";
@@ -112,16 +121,23 @@ RangeOutcome Associator::resolve(const Drone& d, const Range& r, int64_t t_ns) {
     return o;
   }
   Eigen::Vector3d w = p1.enu_m;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
   if (p1.stamp_ns != p0.stamp_ns) {
     const double a = static_cast<double>(t_ns - p0.stamp_ns) /
                      static_cast<double>(p1.stamp_ns - p0.stamp_ns);
     w = p0.enu_m + a * (p1.enu_m - p0.enu_m);
+    v = (p1.enu_m - p0.enu_m) / ns_to_s(p1.stamp_ns - p0.stamp_ns);
+  } else if (hi != ps.begin() && std::prev(hi)->usable &&
+             ns_to_s(p1.stamp_ns - std::prev(hi)->stamp_ns) <= params_.max_pose_gap_s) {
+    const Pose& q = *std::prev(hi);  // exactly at a pose: the velocity of the segment before it
+    v = (p1.enu_m - q.enu_m) / ns_to_s(p1.stamp_ns - q.stamp_ns);
   }
   Measurement m;
   m.gd_id = r.gd_id;
   m.drone_id = r.drone_id;
   m.stamp_ns = r.stamp_ns;
   m.waypoint_m = w;
+  m.velocity_mps = v;
   m.slant_m = r.slant_m;
   m.ground_m = ground_distance_m(r.slant_m, w.z(), gd_heights_m_.at(r.gd_id));
   ++stats_.measurements;

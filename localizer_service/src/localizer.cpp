@@ -51,6 +51,7 @@ void Localizer::add(Measurement m) {
   if (it == gds_.end()) return;  // the associator rejects unknown GDs already
   it->second.measurements.push_back(std::move(m));
   it->second.dirty = true;
+  it->second.sorted = false;
 }
 
 void Localizer::add_pose(const std::string& drone_id, const Pose& pose) {
@@ -83,11 +84,43 @@ std::span<const Measurement> Localizer::measurements(std::string_view gd_id) con
   return it->second.measurements;
 }
 
+void Localizer::sort(Gd& gd) const {
+  if (gd.sorted) return;
+  std::sort(gd.measurements.begin(), gd.measurements.end(), canonical_less);
+  gd.sorted = true;
+}
+
 Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
   if (gd.measurements.empty()) return NotLocalized{"no measurements", 0};
   AlgorithmParams ap = params_.algorithm;
   ap.gd_height_m = gd.info.height_m;
-  return a.fn(gd.measurements, ap);
+  std::vector<Measurement> sorted;
+  std::span<const Measurement> ms = gd.measurements;
+  if (!gd.sorted) {  // estimate() on demand between polls
+    sorted.assign(gd.measurements.begin(), gd.measurements.end());
+    std::sort(sorted.begin(), sorted.end(), canonical_less);
+    ms = sorted;
+  }
+  if (params_.apply_time_offset && time_offset_ && time_offset_->offset_s != 0) {
+    std::vector<Measurement> shifted;
+    shifted.reserve(ms.size());
+    for (const Measurement& m : ms) shifted.push_back(retimed(m, time_offset_->offset_s, ap.gd_height_m));
+    return a.fn(shifted, ap);
+  }
+  return a.fn(ms, ap);
+}
+
+void Localizer::update_time_offset() {
+  if (!params_.estimate_time_offset) return;
+  std::vector<GdMeasurements> in;
+  for (auto& [id, gd] : gds_) {
+    sort(gd);
+    AlgorithmParams ap = params_.algorithm;
+    ap.gd_height_m = gd.info.height_m;
+    in.push_back({gd.measurements, ap});
+  }
+  auto t = estimate_time_offset(in, params_.time_offset_search_s);
+  if (t) time_offset_ = t;
 }
 
 Result Localizer::estimate(std::string_view gd_id, std::string_view algorithm) const {
@@ -100,6 +133,7 @@ Result Localizer::estimate(std::string_view gd_id, std::string_view algorithm) c
 }
 
 void Localizer::compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const {
+  sort(gd);
   for (const AlgorithmInfo* a : algorithms_) {
     EstimateUpdate u;
     u.gd_id = gd.info.id;
@@ -123,6 +157,7 @@ std::vector<EstimateUpdate> Localizer::poll() {
   std::vector<EstimateUpdate> out;
   if (mission_done_ && !finalized_ && now >= final_due_ns_) {
     finalized_ = true;
+    update_time_offset();
     for (auto& [id, gd] : gds_) compute(gd, now, out);
     return out;
   }

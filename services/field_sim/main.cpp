@@ -1,20 +1,37 @@
 // uavloc-field-sim: a simulated field that speaks the REAL wire protocols, so the gateways run
 // unchanged: MAVLink v2 over UDP like an ArduPilot copter, and a DWM1001 tag's PANS shell (`lec`
 // streaming) over a pseudo-terminal. It flies the configured mission (the paper's vertical scans)
-// with the paper's error model: UWB instrumental error (truncated Gaussian within eps_s), GPS
-// rolling error and barometric altitude error (Gauss-Markov within gamma_d / gamma_h 95 % of the
-// time). Deterministic for a seed (up to the OS's scheduling of the wall-clock pacing).
+// with the paper's error model, each source switchable (sim/sim_config.hpp, config `simulation`):
+// UWB instrumental error (truncated Gaussian within eps_s), GPS rolling error and barometric
+// altitude error (Gauss-Markov within gamma_d / gamma_h 95 % of the time, or white noise), the A2G
+// link (LoS probability by elevation and environment, NLoS bias, 60 / 35 m ranges, dropouts), the
+// PANS tag (at most 4 anchors per epoch, epoch rate, UART latency) and MAVLink link loss. The true
+// trajectory goes out on DDS topic DroneTruth (evaluation only). Several drones split the area,
+// one process per drone (--drones N --drone-index I). --static-experiment runs the paper's static
+// pole experiments instead (no network) and prints the Fig. 8 table.
+//
+// Determinism: the simulation runs on its own flight clock; poses, PANS epochs and line emissions
+// are events at fixed flight times, and every random number is drawn from per-source streams of
+// the seed in event order. Wall-clock pacing (--speed) only decides when an event is sent, so the
+// sent data are the same for a seed at any speed.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+#include <cstdio>
+#include <deque>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "uavloc/mavlink/udp.hpp"
 #include "uavloc/mavlink/url.hpp"
 #include "uavloc/sim/autopilot.hpp"
+#include "uavloc/sim/flight.hpp"
 #include "uavloc/sim/mission_path.hpp"
 #include "uavloc/sim/noise.hpp"
+#include "uavloc/sim/sim_config.hpp"
+#include "uavloc/sim/static_experiment.hpp"
 #include "uwb_tag.hpp"
 #include "uavloc/runtime/service.hpp"
 
@@ -29,19 +46,68 @@ struct Options {
   double speed = 1.0;
   std::string mavlink_url;
   std::string uwb_link;
+  std::string uwb_mode = "auto";  // the interface the UWB gateway is expected to read the tag by
   double altitude_m = 0;  // 0: from config
   double start_timeout_s = 60;
   bool no_noise = false;
+  // Simulation overrides of the config's `simulation` settings (unset: config / paper default).
+  std::optional<std::string> noise, environment;
+  bool no_uwb_error = false, no_gps_error = false, no_baro_error = false;
+  std::optional<double> gps_tau_s, baro_tau_s, nlos_bias_m, dropout, epoch_hz, uart_latency_ms;
+  std::optional<double> link_loss_start_s, link_loss_duration_s;
+  std::optional<unsigned> pans_max_anchors, drones;
+  unsigned drone_index = 0;
+  std::string drone;  // empty: drone_id_of(config, drone_index)
+  bool static_experiment = false;
+  std::vector<double> static_d_m{2, 5, 10, 15, 20, 25, 30, 40};
+  int static_samples = 1000;
 };
 
-// Where the simulated autopilot sends: the gateway's udpin address as seen from here.
-std::string default_mavlink_url(const config::Drone& d) {
+// The config's settings with the command line's overrides applied.
+sim::SimSettings make_settings(const Options& o, const config::StationConfig& cfg) {
+  auto s = sim::settings_from_config(cfg, o.altitude_m);
+  if (o.noise) s.errors.mode = sim::parse_noise_mode(*o.noise);
+  if (o.no_noise) s.errors.mode = sim::NoiseMode::kNone;
+  if (o.no_uwb_error) s.errors.uwb = false;
+  if (o.no_gps_error) s.errors.gps = false;
+  if (o.no_baro_error) s.errors.baro = false;
+  if (o.gps_tau_s) s.errors.gps_tau_s = *o.gps_tau_s;
+  if (o.baro_tau_s) s.errors.baro_tau_s = *o.baro_tau_s;
+  if (o.environment) s.link.environment = sim::parse_environment(*o.environment);
+  if (o.nlos_bias_m) s.link.nlos_bias_m = *o.nlos_bias_m;
+  if (o.dropout) s.link.dropout_probability = *o.dropout;
+  if (o.pans_max_anchors) s.pans.max_anchors = *o.pans_max_anchors;
+  if (o.epoch_hz) s.pans.epoch_hz = *o.epoch_hz;
+  if (o.uart_latency_ms) s.pans.uart_latency_ms = *o.uart_latency_ms;
+  if (o.link_loss_start_s) s.link_loss_start_s = *o.link_loss_start_s;
+  if (o.link_loss_duration_s) s.link_loss_duration_s = *o.link_loss_duration_s;
+  if (o.drones) s.drones = *o.drones;
+  if (o.drone_index >= s.drones) {
+    throw std::invalid_argument("--drone-index " + std::to_string(o.drone_index) + " must be below --drones " +
+                                std::to_string(s.drones));
+  }
+  sim::sync_link(s);
+  return s;
+}
+
+// The simulated drone's id: the config's drone at that index, else "drone<I+1>".
+std::string drone_id_of(const config::StationConfig& cfg, unsigned index) {
+  return static_cast<int>(index) < cfg.drone_size() ? cfg.drone(static_cast<int>(index)).id()
+                                                    : "drone" + std::to_string(index + 1);
+}
+
+// Where the simulated autopilot sends: the gateway's udpin address as seen from here (drones
+// beyond the config's list: the first drone's port + index).
+std::string default_mavlink_url(const config::StationConfig& cfg, unsigned index) {
+  const bool listed = static_cast<int>(index) < cfg.drone_size();
+  const config::Drone& d = cfg.drone(listed ? static_cast<int>(index) : 0);
   const auto e = mav::parse_url(d.mavlink_url());
   if (e.transport != mav::Transport::kUdpIn) {
     throw std::runtime_error("config drone.mavlink_url " + d.mavlink_url() +
                              " is not udpin://; pass --mavlink-url udpout://HOST:PORT");
   }
-  return "udpout://" + (e.host == "0.0.0.0" ? std::string("127.0.0.1") : e.host) + ":" + std::to_string(e.port);
+  const int port = e.port + (listed ? 0 : static_cast<int>(index));
+  return "udpout://" + (e.host == "0.0.0.0" ? std::string("127.0.0.1") : e.host) + ":" + std::to_string(port);
 }
 
 struct Gd {
@@ -58,32 +124,42 @@ class FieldSim {
         cfg_(cfg),
         shutdown_(shutdown),
         mission_(cfg.mission()),
-        h_(o.altitude_m > 0 ? o.altitude_m : mission_.altitude_m()),
-        path_(sim::PathParams{mission_.area().x_min_m(), mission_.area().x_max_m(), mission_.area().y_min_m(),
-                              mission_.area().y_max_m(), mission_.scan_spacing_m(), h_, mission_.gd_height_m(),
-                              Eigen::Vector2d::Zero()}),
+        set_(make_settings(o, cfg)),
+        h_(set_.h_m),
+        drone_id_(o.drone.empty() ? drone_id_of(cfg, o.drone_index) : o.drone),
+        path_(sim::split_area(set_.path, static_cast<int>(set_.drones), static_cast<int>(o.drone_index))),
         home_(geo::Geodetic{cfg.home().lat_deg(), cfg.home().lon_deg(), cfg.home().alt_m()}),
-        rng_(o.seed),
-        tag_(o.uwb_link.empty() ? "/tmp/uavloc-uwb-" + cfg.drone(0).id() : o.uwb_link) {
-    auto c = cfg;
-    c.mutable_mission()->set_altitude_m(h_);  // the paper's gammas follow the flown altitude
-    eps_s_ = o.no_noise ? 0 : cfg.error_model().eps_s_m();
-    gamma_d_ = o.no_noise ? 0 : config::gamma_d_m(c);
-    gamma_h_ = o.no_noise ? 0 : config::gamma_h_m(c);
+        tag_(o.uwb_link.empty() ? "/tmp/uavloc-uwb-" + drone_id_ : o.uwb_link,
+             sim::parse_tag_interface(o.uwb_mode).value_or(sim::TagInterface::kAuto)),
+        ap_(static_cast<uint8_t>(o.drone_index + 1)),
+        svc_("field-sim", o.common, cfg, shutdown),
+        truth_(svc_.participant()) {
+    eps_s_ = set_.errors.eff_eps_s();
+    gamma_d_ = set_.errors.eff_gamma_d();
+    gamma_h_ = set_.errors.eff_gamma_h();
     for (const auto& g : cfg.gd()) {
       gds_.push_back(Gd{g.id(), static_cast<uint16_t>(g.uwb_address()),
                         Eigen::Vector3d(g.x_m(), g.y_m(), config::gd_height_m(cfg, g)), 0});
     }
-    const auto url = mav::parse_url(o.mavlink_url.empty() ? default_mavlink_url(cfg.drone(0)) : o.mavlink_url);
+    const auto url =
+        mav::parse_url(o.mavlink_url.empty() ? default_mavlink_url(cfg, o.drone_index) : o.mavlink_url);
     if (url.transport != mav::Transport::kUdpOut) throw std::runtime_error("--mavlink-url must be udpout://HOST:PORT");
-    sock_.bind("127.0.0.1", 0);
+    sock_.bind("0.0.0.0", 0);  // any source address: the gateway may be on another host or container
     sock_.set_peer(url.host, url.port);
-    spdlog::info("field-sim: MAVLink to {}, UWB tag at {}, h = {} m, eps_s = {} m, gamma_d = {:.2f} m, "
-                 "gamma_h = {:.2f} m, seed {}, speed x{}",
-                 url.str(), tag_.link_path(), h_, eps_s_, gamma_d_, gamma_h_, o.seed, o.speed);
-    spdlog::info("mission path: {} scans, {:.0f} m, about {:.0f} s of flight at {} m/s ({:.0f} s wall)",
-                 path_.scan_xs().size(), path_.length_m(), path_.length_m() / mission_.speed_mps(),
-                 mission_.speed_mps(), path_.length_m() / mission_.speed_mps() / o.speed);
+    spdlog::info("field-sim {} (sysid {}, {} of {}): MAVLink to {}, UWB tag at {}, h = {} m, seed {}, speed x{}",
+                 drone_id_, o.drone_index + 1, o.drone_index + 1, set_.drones, url.str(), tag_.link_path(), h_,
+                 o.seed, o.speed);
+    spdlog::info("errors ({} noise): eps_s = {} m, gamma_d = {:.2f} m (tau {} s), gamma_h = {:.2f} m (tau {} s); "
+                 "link: {}, NLoS bias mean {} m, LoS <= {} m, NLoS <= {} m, dropout {}; PANS: <= {} anchors, "
+                 "{} Hz, UART latency {} ms; MAVLink loss {} s from t = {} s",
+                 sim::to_string(set_.errors.mode), eps_s_, gamma_d_, set_.errors.gps_tau_s, gamma_h_,
+                 set_.errors.baro_tau_s, sim::to_string(set_.link.environment), set_.link.nlos_bias_m,
+                 set_.link.los_range_m, set_.link.nlos_range_m, set_.link.dropout_probability,
+                 set_.pans.max_anchors, set_.pans.epoch_hz, set_.pans.uart_latency_ms, set_.link_loss_duration_s,
+                 set_.link_loss_start_s);
+    spdlog::info("mission path: {} scans (x {} .. {} m), {:.0f} m, {:.0f} s of flight ({:.0f} s wall)",
+                 path_.scan_xs().size(), path_.scan_xs().front(), path_.scan_xs().back(), path_.length_m(),
+                 duration_s(), duration_s() / o.speed);
   }
 
   int run() {
@@ -91,7 +167,9 @@ class FieldSim {
     fly();
     if (shutdown_.requested()) return EXIT_SUCCESS;
     landed();
-    spdlog::info("mission complete: {} poses, {} UWB epochs, {} ranges", poses_, epochs_, ranges_);
+    spdlog::info("mission complete: {} poses ({} withheld by MAVLink link loss), {} UWB epochs, {} ranges "
+                 "({} NLoS; lost: {} dropouts, {} out of range)",
+                 poses_, poses_lost_, epochs_, ranges_, nlos_, dropouts_, out_of_range_);
     for (const auto& g : gds_) spdlog::info("  {}: {} ranges", g.id, g.ranges);
     return EXIT_SUCCESS;
   }
@@ -101,7 +179,10 @@ class FieldSim {
     return static_cast<uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(steady::now() - boot_).count());
   }
 
-  void send(const sim::SimAutopilot::Frame& f) { sock_.send(f.data(), f.size()); }
+  void send(const sim::SimAutopilot::Frame& f) {
+    if (mavlink_silent_) return;  // the simulated MAVLink link loss: nothing goes out
+    sock_.send(f.data(), f.size());
+  }
 
   void service_links(std::chrono::milliseconds wait) {
     tag_.poll_input();
@@ -129,6 +210,7 @@ class FieldSim {
     if (steady::now() < next_heartbeat_) return;
     send(ap_.heartbeat(armed));
     send(ap_.home_position(home_.home()));
+    send(ap_.system_time(boot_ms()));  // as ArduPilot streams it once asked (SET_MESSAGE_INTERVAL)
     next_heartbeat_ = steady::now() + std::chrono::seconds(1);
   }
 
@@ -155,45 +237,72 @@ class FieldSim {
     return false;
   }
 
-  void fly() {
-    const double dt = mission_.waypoint_interval_m() / mission_.speed_mps();  // one pose per Iw
-    sim::GaussMarkov ex(sim::sigma_2d_95(gamma_d_), 30.0, rng_), ey(sim::sigma_2d_95(gamma_d_), 30.0, rng_);
-    sim::GaussMarkov ez(sim::sigma_1d_95(gamma_h_), 10.0, rng_);
-    const sim::TruncatedGaussian uwb(eps_s_ / 2, eps_s_);
-    const double los_range = cfg_.error_model().los_range_m();
-    const auto start = steady::now();
-    double s = 0;
-    size_t rr = 0;  // round-robin start: PANS ranges with at most 4 anchors per epoch
-    for (uint64_t k = 0; !shutdown_.requested(); ++k) {
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<steady::duration>(
-                                                std::chrono::duration<double>(k * dt / o_.speed)));
-      const Eigen::Vector3d p = path_.at(s);
-      const double v = path_.vertical_at(s) ? mission_.climb_rate_mps() : mission_.speed_mps();
-      const Eigen::Vector3d next = path_.at(s + v * dt);
-      const Eigen::Vector3d vel = (next - p) / dt;
-      const Eigen::Vector3d err(ex.step(dt, rng_), ey.step(dt, rng_), ez.step(dt, rng_));
-      heartbeat_if_due(true);
-      send_position(p + err, vel);
+  double duration_s() const { return sim::PathTimeline(path_, set_.speed_mps, set_.climb_rate_mps).duration_s(); }
 
-      std::vector<sim::AnchorRange> epoch;
-      for (size_t i = 0; i < gds_.size() && epoch.size() < 4; ++i) {
-        Gd& g = gds_[(rr + i) % gds_.size()];
-        const double slant = (p - g.pos).norm();
-        if (slant > los_range) continue;
-        epoch.push_back({g.address, std::max(0.0, slant + uwb.draw(rng_))});
-        ++g.ranges;
-        if (epoch.size() == 4) rr = (rr + i + 1) % gds_.size();
-      }
-      if (epoch.size() < 4) rr = (rr + 1) % gds_.size();
-      if (!epoch.empty()) {
-        tag_.emit_epoch(epoch);
-        ++epochs_;
-        ranges_ += epoch.size();
+  void publish_truth(const sim::FlightEvent& e) {
+    uavloc_DroneTruth t{};
+    dds::copy_str(t.drone_id, drone_id_);
+    t.stamp_ns = SystemClock::instance().now_ns();
+    t.x_m = e.truth.x();
+    t.y_m = e.truth.y();
+    t.z_m = e.truth.z();
+    t.rolling_x_m = e.error.x();
+    t.rolling_y_m = e.error.y();
+    t.altitude_err_m = e.error.z();
+    t.seq = truth_seq_++;
+    truth_.writer.write(t);
+  }
+
+  void pose_event(const sim::FlightEvent& e) {
+    publish_truth(e);
+    if (e.mavlink_lost != mavlink_silent_) {
+      mavlink_silent_ = e.mavlink_lost;
+      spdlog::warn("MAVLink link {} at flight time {:.1f} s", mavlink_silent_ ? "lost" : "back", e.t_s);
+    }
+    if (mavlink_silent_) return;
+    heartbeat_if_due(true);
+    send_position(e.truth + e.error, e.vel_enu_mps);
+  }
+
+  // The flight's events (sim::Flight: poses, PANS lines after the UART latency), each sent when
+  // the wall clock reaches its flight time / speed.
+  void fly() {
+    std::vector<sim::FlightGd> gds;
+    for (const auto& g : gds_) gds.push_back({g.id, g.address, g.pos});
+    sim::Flight flight(set_, path_, std::move(gds), o_.seed, o_.drone_index);
+    svc_.health().set_state(uavloc_SERVICE_RUNNING);
+    const auto start = steady::now();
+    auto next_health = steady::now();
+    while (!shutdown_.requested()) {
+      const auto e = flight.next();
+      if (!e) break;
+      std::this_thread::sleep_until(start + std::chrono::duration_cast<steady::duration>(
+                                                std::chrono::duration<double>(e->t_s / o_.speed)));
+      if (e->kind == sim::FlightEvent::Kind::kPose) {
+        pose_event(*e);
+      } else {
+        tag_.emit_epoch(e->ranges);
       }
       service_links(std::chrono::milliseconds(0));
-      if (s >= path_.length_m()) break;
-      s = std::min(s + v * dt, path_.length_m());
+      if (steady::now() >= next_health) {
+        const auto& st = flight.stats();
+        svc_.health().counter("poses") = st.poses;
+        svc_.health().counter("poses_withheld") = st.poses_lost;
+        svc_.health().counter("uwb_epochs") = st.epochs;
+        svc_.health().counter("ranges") = st.ranges;
+        svc_.health().counter("nlos_ranges") = st.nlos;
+        svc_.publish_health();
+        next_health = steady::now() + std::chrono::seconds(1);
+      }
     }
+    const auto& st = flight.stats();
+    poses_lost_ = st.poses_lost;
+    epochs_ = st.epochs;
+    ranges_ = st.ranges;
+    nlos_ = st.nlos;
+    dropouts_ = st.dropouts;
+    out_of_range_ = st.out_of_range;
+    for (size_t i = 0; i < gds_.size(); ++i) gds_[i].ranges = st.ranges_per_gd[i];
   }
 
   // Landed at HOME: disarm, as ArduPilot does after landing; keep the link up a moment so the
@@ -213,18 +322,24 @@ class FieldSim {
   config::StationConfig cfg_;
   ShutdownSignal& shutdown_;
   config::Mission mission_;
+  sim::SimSettings set_;
   double h_;
+  std::string drone_id_;
   sim::MissionPath path_;
   geo::EnuFrame home_;
-  sim::Rng rng_;
   sim::ShellTag tag_;
   net::UdpSocket sock_;
   sim::SimAutopilot ap_;
+  Service svc_;  // participant and ServiceHealth; the loop here is the flight, not svc_.run()
+  dds::Publication<uavloc_DroneTruth> truth_;
+  uint32_t truth_seq_ = 0;
+  bool mavlink_silent_ = false;
   std::vector<Gd> gds_;
   double eps_s_ = 0, gamma_d_ = 0, gamma_h_ = 0;
   steady::time_point boot_ = steady::now();
   steady::time_point next_heartbeat_ = steady::now();
   uint64_t poses_ = 0, epochs_ = 0, ranges_ = 0;
+  uint64_t poses_lost_ = 0, nlos_ = 0, dropouts_ = 0, out_of_range_ = 0;
 };
 
 }  // namespace
@@ -235,7 +350,10 @@ int main(int argc, char** argv) {
       "uavloc-field-sim: a simulated drone and UWB tag over the real wire protocols.\n"
       "Sends MAVLink v2 (HEARTBEAT, GLOBAL_POSITION_INT, GPS_RAW_INT, HOME_POSITION) over UDP to the MAVLink\n"
       "gateway and DWM1001 `lec` lines over a pseudo-terminal to the UWB gateway, flying the config's mission\n"
-      "with the paper's error model. Takes off once both gateways are connected; exits after landing."};
+      "with the paper's error model. Takes off once both gateways are connected; exits after landing.\n"
+      "Every error source is switchable (flags below, or the config's `simulation` block); the true trajectory\n"
+      "and its error parts go out on DDS topic DroneTruth (evaluation only). Several drones: one process each,\n"
+      "--drones N --drone-index I. --static-experiment prints the paper's Fig. 8 table and exits."};
   Options o;
   add_common_options(app, o.common);
   app.add_option("--seed", o.seed, "Random seed of the error model")->capture_default_str();
@@ -246,16 +364,70 @@ int main(int argc, char** argv) {
                  "Where the autopilot sends: udpout://HOST:PORT (default: the config's gateway udpin address)");
   app.add_option("--uwb-link", o.uwb_link,
                  "Path of the symlink to the tag's pseudo-terminal (default /tmp/uavloc-uwb-<drone>)");
+  app.add_option("--uwb-mode", o.uwb_mode,
+                 "How the UWB gateway must read the simulated tag before take-off: 'tlv' (dwm_loc_get "
+                 "polled), 'shell' (lec streaming) or 'auto' (either). The tag answers both, as PANS does")
+      ->check(CLI::IsMember({"auto", "tlv", "shell"}))
+      ->capture_default_str();
   app.add_option("--altitude", o.altitude_m, "Flight altitude h above the GDs in metres (default: config)")
       ->check(CLI::PositiveNumber);
   app.add_option("--start-timeout", o.start_timeout_s, "Seconds to wait for both gateways before giving up")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_flag("--no-noise", o.no_noise, "Exact measurements (eps_s = gamma_d = gamma_h = 0)");
+  app.add_flag("--no-noise", o.no_noise, "Exact measurements (eps_s = gamma_d = gamma_h = 0; same as --noise none)");
+  // Error sources (defaults: the config's `simulation` settings, else the paper's).
+  app.add_option("--noise", o.noise,
+                 "Error processes: paper (Gauss-Markov GPS/baro, truncated UWB), white (independent Gaussians "
+                 "per sample, for Cramer-Rao comparisons), none")
+      ->check(CLI::IsMember({"paper", "white", "none"}));
+  app.add_flag("--no-uwb-error", o.no_uwb_error, "Switch off the UWB instrumental error");
+  app.add_flag("--no-gps-error", o.no_gps_error, "Switch off the GPS rolling error");
+  app.add_flag("--no-baro-error", o.no_baro_error, "Switch off the barometric altitude error");
+  app.add_option("--gps-tau", o.gps_tau_s, "GPS Gauss-Markov correlation time in s (default 30)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--baro-tau", o.baro_tau_s, "Barometer Gauss-Markov correlation time in s (default 10)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--environment", o.environment,
+                 "A2G environment for P(LoS): open (always LoS), sub-urban (default), urban, dense, high-rise")
+      ->check(CLI::IsMember({"open", "sub-urban", "suburban", "urban", "dense", "high-rise", "highrise"}));
+  app.add_option("--nlos-bias", o.nlos_bias_m, "Mean of the exponential NLoS range bias in m (default 0.3)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--dropout", o.dropout, "Probability that a range is lost (default 0)")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--pans-max-anchors", o.pans_max_anchors, "Anchors ranged per PANS epoch (default 4)")
+      ->check(CLI::Range(1u, 16u));
+  app.add_option("--epoch-hz", o.epoch_hz, "PANS epoch rate in Hz (default 10)")->check(CLI::Range(0.1, 100.0));
+  app.add_option("--uart-latency-ms", o.uart_latency_ms, "Delay of each epoch's line on the UART (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--link-loss-start", o.link_loss_start_s, "MAVLink goes silent at this flight time in s")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--link-loss-duration", o.link_loss_duration_s, "... for this many seconds (default 0: never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--drones", o.drones, "Drones splitting the area's scans, one process each (default 1)")
+      ->check(CLI::Range(1u, 16u));
+  app.add_option("--drone-index", o.drone_index,
+                 "Which drone this process flies, 0-based: its id (config drone or drone<I+1>), sysid I+1, "
+                 "MAVLink port (config's + I) and share of the scans")
+      ->capture_default_str();
+  app.add_option("--drone", o.drone, "Drone id in DroneTruth (default: the config's drone at --drone-index, else "
+                                     "drone<I+1>)");
+  app.add_flag("--static-experiment", o.static_experiment,
+               "Run the paper's static pole experiments (Fig. 8) at --altitude and print the table; no network");
+  app.add_option("--static-d", o.static_d_m, "Ground distances d of the static experiment in m")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--static-samples", o.static_samples, "Slant measurements per static point")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, "field-sim");
   return run_main("field-sim", [&] {
     const auto cfg = config::load(o.common.config_path);
+    if (o.static_experiment) {
+      const auto set = make_settings(o, cfg);
+      const auto pts = sim::run_static_experiment(set.h_m, o.static_d_m, set.errors, o.static_samples, o.seed);
+      std::fputs(sim::format_static_table(pts).c_str(), stdout);
+      return EXIT_SUCCESS;
+    }
     FieldSim sim(o, cfg, shutdown);
     return sim.run();
   });

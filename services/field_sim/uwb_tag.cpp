@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -45,6 +46,36 @@ std::string read_link(const std::string& path) {
 
 }  // namespace
 
+std::optional<TagInterface> parse_tag_interface(std::string_view name) {
+  if (name == "auto") return TagInterface::kAuto;
+  if (name == "tlv") return TagInterface::kTlv;
+  if (name == "shell") return TagInterface::kShell;
+  return std::nullopt;
+}
+
+namespace {
+void put_le(std::string& out, uint32_t v, int bytes) {
+  for (int k = 0; k < bytes; ++k) out.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
+}
+}  // namespace
+
+std::string format_loc_get(const std::vector<AnchorRange>& ranges) {
+  const size_t n = std::min(ranges.size(), kMaxAnchorsPerEpoch);
+  std::string out("\x40\x01\x00\x41\x0D", 5);
+  out.append(13, '\0');  // position (0, 0, 0) mm, quality 0: the tag has no estimate
+  out.push_back(0x49);
+  out.push_back(static_cast<char>(1 + 20 * n));
+  out.push_back(static_cast<char>(n));
+  for (size_t i = 0; i < n; ++i) {
+    put_le(out, ranges[i].address, 2);
+    const double mm = std::round(std::max(0.0, ranges[i].distance_m) * 1000.0);
+    put_le(out, static_cast<uint32_t>(std::min(mm, 4.0e9)), 4);
+    out.push_back(100);      // quality
+    out.append(13, '\0');  // anchor position unknown to the tag
+  }
+  return out;
+}
+
 std::string format_lec(const std::vector<AnchorRange>& ranges) {
   const size_t n = std::min(ranges.size(), kMaxAnchorsPerEpoch);
   std::string out = "DIST," + std::to_string(n);
@@ -58,7 +89,8 @@ std::string format_lec(const std::vector<AnchorRange>& ranges) {
   return out;
 }
 
-ShellTag::ShellTag(std::string link_path) : link_path_(std::move(link_path)) {
+ShellTag::ShellTag(std::string link_path, TagInterface expect)
+    : link_path_(std::move(link_path)), expect_(expect) {
   master_ = ::posix_openpt(O_RDWR | O_NOCTTY);
   if (master_ < 0) fail("posix_openpt");
   try {
@@ -113,23 +145,42 @@ void ShellTag::poll_input() {
   flush();
 }
 
-void ShellTag::emit_epoch(const std::vector<AnchorRange>& ranges) {
-  if (!streaming()) return;
-  if (write_out(format_lec(ranges))) {
-    ++lines_written_;
-  } else {
-    ++lines_dropped_;
-  }
+bool ShellTag::tlv_polled() const {
+  const int64_t t = last_poll_ns_.load();
+  if (t == 0) return false;
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count();
+  return now - t <= 1'000'000'000;
 }
 
-void ShellTag::on_byte(char c) {
-  switch (mode_.load()) {
-    case Mode::kTlv: {
-      // PANS switches to the shell on two CRs within a second; other bytes would be TLV frames.
-      const auto now = std::chrono::steady_clock::now();
-      if (c != '\r') {
-        cr_pending_ = false;
-      } else if (cr_pending_ && now - last_cr_ <= std::chrono::seconds(1)) {
+bool ShellTag::streaming() const {
+  switch (expect_) {
+    case TagInterface::kShell: return lec_streaming();
+    case TagInterface::kTlv: return tlv_polled() && !in_shell();
+    case TagInterface::kAuto: return lec_streaming() || (tlv_polled() && !in_shell());
+  }
+  return false;
+}
+
+void ShellTag::reset() {
+  mode_ = Mode::kTlv;
+  line_.clear();
+  tlv_frame_.clear();
+  cr_pending_ = false;
+  latest_.clear();
+  last_poll_ns_ = 0;
+}
+
+void ShellTag::inject(std::string_view bytes) { write_out(bytes); }
+
+void ShellTag::on_tlv_byte(char c) {
+  const auto now = std::chrono::steady_clock::now();
+  if (!tlv_frame_.empty() && now - tlv_frame_start_ > std::chrono::milliseconds(500)) tlv_frame_.clear();
+  if (tlv_frame_.empty()) {
+    // PANS switches to the shell on two CRs within a second (outside a TLV frame).
+    if (c == '\r') {
+      if (cr_pending_ && now - last_cr_ <= std::chrono::seconds(1)) {
         cr_pending_ = false;
         line_.clear();
         mode_ = Mode::kShell;
@@ -141,6 +192,46 @@ void ShellTag::on_byte(char c) {
       }
       return;
     }
+    cr_pending_ = false;
+    tlv_frame_start_ = now;
+  }
+  tlv_frame_.push_back(c);
+  if (tlv_frame_.size() >= 2 && tlv_frame_.size() == size_t{2} + static_cast<uint8_t>(tlv_frame_[1])) {
+    const std::string frame = std::move(tlv_frame_);
+    tlv_frame_.clear();
+    run_tlv(static_cast<uint8_t>(frame[0]), std::string_view(frame).substr(2));
+  }
+}
+
+void ShellTag::run_tlv(uint8_t type, std::string_view value) {
+  if (type == 0x0C && value.empty()) {  // dwm_loc_get
+    ++tlv_requests_;
+    last_poll_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch())
+                        .count();
+    write_out(format_loc_get(latest_));
+  } else if (type == 0x02 && value.empty()) {  // dwm_pos_get
+    write_out(std::string("\x40\x01\x00\x41\x0D", 5) + std::string(13, '\0'));
+  } else {
+    write_out(std::string("\x40\x01\x01", 3));  // unknown command or broken TLV
+  }
+}
+
+void ShellTag::emit_epoch(const std::vector<AnchorRange>& ranges) {
+  latest_.assign(ranges.begin(), ranges.begin() + static_cast<long>(std::min(ranges.size(), kMaxAnchorsPerEpoch)));
+  if (!lec_streaming()) return;
+  if (write_out(format_lec(ranges))) {
+    ++lines_written_;
+  } else {
+    ++lines_dropped_;
+  }
+}
+
+void ShellTag::on_byte(char c) {
+  switch (mode_.load()) {
+    case Mode::kTlv:
+      on_tlv_byte(c);
+      return;
     case Mode::kShell:
       if (c == '\r') {
         write_out("\r\n");
@@ -178,6 +269,7 @@ void ShellTag::run_command(const std::string& cmd) {
   } else if (cmd == "quit") {
     mode_ = Mode::kTlv;
     cr_pending_ = false;
+    tlv_frame_.clear();
   } else if (cmd == "?" || cmd == "help") {
     write_out(kHelp);
     write_out(kPrompt);

@@ -1,5 +1,6 @@
 #include "uavloc/sim/autopilot.hpp"
 
+#include <chrono>
 #include <cmath>
 
 namespace uavloc::sim {
@@ -12,7 +13,12 @@ int32_t mm(double m) { return static_cast<int32_t>(std::llround(m * 1e3)); }
 int16_t cms(double mps) { return static_cast<int16_t>(std::lround(mps * 100)); }
 }  // namespace
 
-SimAutopilot::SimAutopilot(uint8_t sysid, uint8_t compid) : sysid_(sysid), compid_(compid) {}
+SimAutopilot::SimAutopilot(uint8_t sysid, uint8_t compid) : sysid_(sysid), compid_(compid) {
+  const auto boot = std::chrono::steady_clock::now();
+  boot_ns_ = [boot] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - boot).count();
+  };
+}
 
 SimAutopilot::Frame SimAutopilot::finish(mavlink_message_t& m) {
   Frame f(MAVLINK_MAX_PACKET_LEN);
@@ -59,6 +65,25 @@ SimAutopilot::Frame SimAutopilot::home_position(const geo::Geodetic& home) {
   return finish(m);
 }
 
+SimAutopilot::Frame SimAutopilot::system_time(uint32_t boot_ms) {
+  const auto unix_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
+  return system_time(boot_ms, static_cast<uint64_t>(unix_us));
+}
+
+SimAutopilot::Frame SimAutopilot::system_time(uint32_t boot_ms, uint64_t time_unix_us) {
+  mavlink_message_t m;
+  mavlink_msg_system_time_pack_chan(sysid_, compid_, kChan, &m, time_unix_us, boot_ms);
+  return finish(m);
+}
+
+SimAutopilot::Frame SimAutopilot::timesync(int64_t tc1, int64_t ts1) {
+  mavlink_message_t m;
+  mavlink_msg_timesync_pack_chan(sysid_, compid_, kChan, &m, tc1, ts1);
+  return finish(m);
+}
+
 std::vector<SimAutopilot::Frame> SimAutopilot::receive(const uint8_t* data, size_t n) {
   std::vector<Frame> replies;
   decoder_.feed(data, n, [&](const mavlink_message_t& msg) {
@@ -66,6 +91,13 @@ std::vector<SimAutopilot::Frame> SimAutopilot::receive(const uint8_t* data, size
       mavlink_heartbeat_t hb;
       mavlink_msg_heartbeat_decode(&msg, &hb);
       if (hb.type == MAV_TYPE_GCS) ++gcs_heartbeats_;
+    } else if (msg.msgid == MAVLINK_MSG_ID_TIMESYNC) {
+      mavlink_timesync_t ts;
+      mavlink_msg_timesync_decode(&msg, &ts);
+      if (ts.tc1 == 0) {  // a request (tc1 != 0 is an answer to someone else's request)
+        replies.push_back(timesync(boot_ns(), ts.ts1));
+        ++timesync_answers_;
+      }
     } else if (msg.msgid == MAVLINK_MSG_ID_COMMAND_LONG) {
       mavlink_command_long_t c;
       mavlink_msg_command_long_decode(&msg, &c);

@@ -51,6 +51,11 @@ inline Snapshot fixed_snapshot() {
   s.mission.gamma_d_m = 0.8;
   s.mission.gamma_h_m = 0.15;
   s.mission.stamp_ns = 1'700'000'000'000'000'000;
+  s.mission.scan_spacing_m = 10;
+  s.mission.area_x_min_m = -20;
+  s.mission.area_x_max_m = 80;
+  s.mission.area_y_min_m = -50;
+  s.mission.area_y_max_m = 50;
 
   GdView g10 = gd("GD10", 60, 26);
   g10.estimates["lsq"] = estimate(60.75, 27, 2.5, 300, EstimateStatus::kFinal);
@@ -61,6 +66,12 @@ inline Snapshot fixed_snapshot() {
   GdView g1 = gd("GD1", 0, -26);
   g1.estimates["lsq"] = estimate(0.375, -25.5, 1.25, 120, EstimateStatus::kFinal);
   g1.estimates["robust"] = estimate(0, -26.125, 0.5, 120, EstimateStatus::kFinal);
+  g1.estimates["robust"].cov_xx_m2 = 0.25;  // a 95 % ellipse tilted by the correlation
+  g1.estimates["robust"].cov_xy_m2 = 0.125;
+  g1.estimates["robust"].cov_yy_m2 = 0.0625;
+  g1.last_range_ns = 1'700'000'123'000'000'000;
+  g2.last_range_ns = 1'700'000'120'400'000'000;
+  g10.last_range_ns = 1'700'000'101'400'000'000;
   GdView g3 = gd("GD3", 60, -26);
   g3.estimates["lsq"] =
       estimate(kNaN, kNaN, kNaN, 3, EstimateStatus::kInsufficient, "3 waypoints < 4 needed");
@@ -85,6 +96,10 @@ inline Snapshot fixed_snapshot() {
   d1.link = LinkState::kOk;
   d1.fix_type = 3;
   d1.stamp_ns = 1'700'000'123'400'000'000;
+  d1.progress_m = 250;
+  d1.path_length_m = 1000;
+  d1.remaining_s = 75;
+  d1.track = {{0, 0}, {-20, -50}, {-20, 50}, {-10, 50}, {-10, 0}, {12.5, -4.25}};
   s.drones = {d2, d1};
 
   ServiceView uwb;

@@ -54,3 +54,40 @@ TEST(MissionPath, RejectsBadParameters) {
 
 }  // namespace
 }  // namespace uavloc::sim
+
+namespace uavloc::sim {
+namespace {
+
+TEST(PathTimeline, HorizontalAtSpeedVerticalAtClimbRate) {
+  const MissionPath p(PathParams{});
+  const PathTimeline t(p, 10, 3);
+  // 21 m climb and descent at 3 m/s, the rest at 10 m/s.
+  EXPECT_NEAR(t.duration_s(), 2 * 21 / 3.0 + (p.length_m() - 42) / 10, 1e-9);
+  EXPECT_NEAR(t.s_at(7), 21, 1e-9);  // top of the climb
+  EXPECT_NEAR(t.s_at(3.5), 10.5, 1e-9);
+  EXPECT_NEAR(t.s_at(8), 31, 1e-9);  // 1 s into the first leg
+  EXPECT_EQ(t.s_at(-1), 0);
+  EXPECT_EQ(t.s_at(1e9), p.length_m());
+  EXPECT_THROW(PathTimeline(p, 0, 3), std::invalid_argument);
+}
+
+TEST(SplitArea, DronesShareTheScansWithoutOverlapOrGap) {
+  const PathParams whole;
+  const MissionPath all(whole);
+  for (int n = 1; n <= 4; ++n) {
+    std::vector<double> xs;
+    for (int i = 0; i < n; ++i) {
+      const MissionPath part(split_area(whole, n, i));
+      xs.insert(xs.end(), part.scan_xs().begin(), part.scan_xs().end());
+      EXPECT_EQ(part.at(0), Eigen::Vector3d(0, 0, 0));  // every drone from and back to HOME
+      EXPECT_EQ(part.at(part.length_m()), Eigen::Vector3d(0, 0, 0));
+    }
+    EXPECT_EQ(xs, all.scan_xs()) << n;
+  }
+  EXPECT_EQ(MissionPath(split_area(whole, 11, 10)).scan_xs(), std::vector<double>{80});
+  EXPECT_THROW(split_area(whole, 12, 0), std::invalid_argument);
+  EXPECT_THROW(split_area(whole, 2, 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uavloc::sim

@@ -62,6 +62,8 @@ inline std::vector<Measurement> measure(const std::vector<Eigen::Vector3d>& wayp
     double s = (w - gd).norm();
     if (sigma_m > 0) s += noise(rng);
     ms.push_back(measurement_of(w, gd, s));
+    // One waypoint per 0.1 s of flight (10 m/s, Iw = 1 m): stamps order them along the path.
+    ms.back().stamp_ns = static_cast<int64_t>(&w - waypoints.data()) * 100'000'000;
   }
   return ms;
 }

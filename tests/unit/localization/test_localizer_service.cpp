@@ -24,7 +24,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
-dds_domainid_t test_domain() { return static_cast<dds_domainid_t>(20 + getpid() % 10); }
+// Domains 80-84 (issue 6's range; the multi-process localizer test uses 85-89).
+dds_domainid_t test_domain() { return static_cast<dds_domainid_t>(80 + getpid() % 5); }
 
 // The embedded testbed plus a GD far outside the scanned area: it can never be localized.
 std::string write_config() {
@@ -130,7 +131,7 @@ TEST(LocalizerService, LateJoinerLocalizesTheWholeFlightAndFinalizes) {
   const std::string config_path = write_config();
   Process localizer({UAVLOC_LOCALIZER_EXE, "--config", config_path, "--domain",
                      std::to_string(test_domain()), "--service-id", "test-localizer",
-                     "--log-level", "info"});
+                     "--log-level", "info", "--algorithms", "lsq"});
   ASSERT_GT(localizer.pid(), 0);
 
   std::map<std::string, uavloc_PositionEstimate> latest;

@@ -113,5 +113,69 @@ TEST(BootTime, StampIsMeasurementTimeAndSurvivesAReboot) {
   EXPECT_EQ(m.map(kSec, later + kSec / 2 + 9'000'000), later + kSec / 2 + 2'000'000);
 }
 
+mavlink_message_t home_position(uint8_t sysid, const geo::Geodetic& h) {
+  mavlink_message_t m;
+  const float q[4] = {1, 0, 0, 0};
+  mavlink_msg_home_position_pack_chan(sysid, 1, MAVLINK_COMM_3, &m, static_cast<int32_t>(std::llround(h.lat_deg * 1e7)),
+                                      static_cast<int32_t>(std::llround(h.lon_deg * 1e7)),
+                                      static_cast<int32_t>(std::llround(h.alt_m * 1e3)), 0, 0, 0, q, 0, 0, 0, 0);
+  return m;
+}
+
+TEST(PoseTracker, HomeFromTheAutopilotFollowsItUntilArmedThenLocks) {
+  PoseTracker::Params prm;
+  prm.home_from_autopilot = true;
+  PoseTracker t(geo::EnuFrame(kHome), prm);
+  const int64_t t0 = 100 * kSec;
+  t.on_message(heartbeat(1, MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_ARDUPILOTMEGA, false), t0);
+  // No HOME_POSITION yet: published, but never as usable.
+  auto p = t.on_message(position(1, 1000, {10, 0, 5}), t0);
+  ASSERT_TRUE(p);
+  EXPECT_FALSE(p->usable);
+  EXPECT_FALSE(t.home_known());
+  // The autopilot's HOME is 10 m east of the config's (position() builds geodetic about kHome).
+  const geo::Geodetic ap_home = geo::EnuFrame(kHome).to_geodetic({10, 0, 0});
+  t.on_message(home_position(1, ap_home), t0);
+  EXPECT_TRUE(t.home_known());
+  p = t.on_message(position(1, 1100, {10, 0, 5}), t0 + kSec / 10);
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(p->usable);
+  EXPECT_NEAR((p->enu_m - Eigen::Vector3d(0, 0, 5)).norm(), 0, 0.02);
+  // Re-homed while disarmed (ArduPilot re-homes at arming): followed.
+  const geo::Geodetic ap_home2 = geo::EnuFrame(kHome).to_geodetic({20, 0, 0});
+  t.on_message(home_position(1, ap_home2), t0 + kSec / 5);
+  p = t.on_message(position(1, 1300, {10, 0, 5}), t0 + kSec / 5);
+  EXPECT_NEAR((p->enu_m - Eigen::Vector3d(-10, 0, 5)).norm(), 0, 0.02);
+  // Armed: the frame is locked, a new HOME is counted and ignored.
+  t.on_message(heartbeat(1, MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_ARDUPILOTMEGA, true), t0 + kSec);
+  t.on_message(home_position(1, ap_home), t0 + kSec);
+  p = t.on_message(position(1, 2000, {10, 0, 5}), t0 + kSec);
+  EXPECT_NEAR((p->enu_m - Eigen::Vector3d(-10, 0, 5)).norm(), 0, 0.02);
+  EXPECT_EQ(t.stats().home_changes_ignored, 1u);
+}
+
+TEST(PoseTracker, StampsFromSystemTimeAndTimesyncOfTheTargetOnly) {
+  PoseTracker t(geo::EnuFrame(kHome), {});
+  const int64_t boot_utc = 1'765'000'000 * kSec;
+  t.on_message(heartbeat(1, MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_ARDUPILOTMEGA, true), boot_utc + 5 * kSec);
+  mavlink_message_t st;
+  mavlink_msg_system_time_pack_chan(1, 1, MAVLINK_COMM_3, &st, static_cast<uint64_t>((boot_utc + 5 * kSec) / 1000), 5000);
+  t.on_message(st, boot_utc + 5 * kSec + 40'000'000);
+  EXPECT_EQ(t.time_map().source(), TimeSource::kSystemTime);
+  auto p = t.on_message(position(1, 5200, {1, 2, 3}), boot_utc + 5200'000'000 + 70'000'000);
+  ASSERT_TRUE(p);
+  EXPECT_EQ(p->stamp_ns, boot_utc + 5200'000'000);
+  // A TIMESYNC answer from another system is not ours to use.
+  mavlink_message_t ts;
+  const int64_t sent = boot_utc + 6 * kSec;
+  mavlink_msg_timesync_pack_chan(7, 1, MAVLINK_COMM_3, &ts, 6 * kSec + 1'000'000, sent);
+  t.on_message(ts, sent + 2'000'000);
+  EXPECT_EQ(t.time_map().source(), TimeSource::kSystemTime);
+  mavlink_msg_timesync_pack_chan(1, 1, MAVLINK_COMM_3, &ts, 6 * kSec + 1'000'000, sent);
+  t.on_message(ts, sent + 2'000'000);
+  EXPECT_EQ(t.time_map().source(), TimeSource::kTimesync);
+  EXPECT_EQ(t.time_map().offset_ns(), boot_utc);
+}
+
 }  // namespace
 }  // namespace uavloc::mav

@@ -5,6 +5,8 @@ uavloc_unit_test(NAME test_uwb
   SOURCES
     test_line_assembler.cpp
     test_parsers.cpp
+    test_tlv.cpp
+    test_tlv_session.cpp
     test_random_stream.cpp
     test_support.cpp
     test_shell_tag.cpp

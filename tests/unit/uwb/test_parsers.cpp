@@ -292,10 +292,11 @@ TEST(ParseLines, PlainFormat) {
 }
 
 TEST(Formats, NamesRoundTrip) {
-  for (Format f : {Format::kLec, Format::kLes, Format::kLep, Format::kLines}) {
+  for (Format f : {Format::kLec, Format::kLes, Format::kLep, Format::kLines, Format::kTlv}) {
     EXPECT_EQ(parse_format(to_string(f)), f);
   }
-  EXPECT_FALSE(parse_format("tlv"));
+  EXPECT_FALSE(parse_format("binary"));
+  EXPECT_FALSE(parse_line(Format::kTlv, "DIST,0").record);  // binary: not a line format
   EXPECT_EQ(to_string(ParseError::kBadCount), "bad_count");
   EXPECT_EQ(parse_line(Format::kLep, kLep).epoch.format, Format::kLep);
 }

@@ -31,6 +31,34 @@ TEST(FormatLec, KeepsAtMostFourAnchors) {
   EXPECT_FALSE(contains(s, "0005"));
 }
 
+TEST(FormatLocGet, WritesTheTlvLayout) {
+  const std::string r = sim::format_loc_get({{0x1A01, 3.4567}});
+  ASSERT_EQ(r.size(), 21u + 20u);
+  EXPECT_EQ(r.substr(0, 5), std::string("\x40\x01\x00\x41\x0D", 5));
+  EXPECT_EQ(r.substr(18, 3), std::string("\x49\x15\x01", 3));
+  EXPECT_EQ(r.substr(21, 7), std::string("\x01\x1A\x81\x0D\x00\x00\x64", 7));  // 3457 mm, q 100
+  EXPECT_EQ(sim::format_loc_get({{1, 1}, {2, 2}, {3, 3}, {4, 4}, {5, 5}}).size(), 21u + 80u);
+}
+
+TEST(ShellTag, ResetReturnsToSilentTlvMode) {
+  const std::string link = temp_link("reset");
+  ShellTag tag(link, sim::TagInterface::kShell);
+  std::string err;
+  auto host = SerialPort::open(link, 115200, &err);
+  ASSERT_TRUE(host) << err;
+  ASSERT_TRUE(write_all(host->fd(), "\r\rlec\r"));
+  ASSERT_TRUE(testing::pump_until([&] { return tag.streaming(); }, [&] { tag.poll_input(); }));
+  tag.reset();
+  EXPECT_FALSE(tag.in_shell());
+  EXPECT_FALSE(tag.streaming());
+  // Polled over TLV, a tag expecting the shell still does not count as read.
+  ASSERT_TRUE(write_all(host->fd(), std::string("\x0C\x00", 2)));
+  ASSERT_TRUE(testing::pump_until([&] { return tag.tlv_polled(); }, [&] { tag.poll_input(); }));
+  EXPECT_FALSE(tag.streaming());
+  EXPECT_EQ(sim::parse_tag_interface("tlv"), sim::TagInterface::kTlv);
+  EXPECT_FALSE(sim::parse_tag_interface("lines"));
+}
+
 TEST(ShellTag, PublishesTheSlaveAsASymlinkAndRemovesIt) {
   const std::string link = temp_link("link");
   std::string slave;
@@ -74,8 +102,16 @@ TEST(ShellTag, BehavesLikeThePansShell) {
   const int fd = host->fd();
   EXPECT_FALSE(tag.in_shell());
 
-  // TLV mode: CRs separated by other bytes do nothing; two CRs in a row enter the shell.
-  ASSERT_TRUE(write_all(fd, "x\rx\rx"));
+  // TLV mode: dwm_loc_get is answered (no epoch yet: no anchor), unknown types get error 1.
+  ASSERT_TRUE(write_all(fd, std::string("\x0C\x00", 2)));
+  const std::string none = read_until(fd, &tag, [](const std::string& s) { return s.size() >= 21; });
+  EXPECT_EQ(none, std::string("\x40\x01\x00\x41\x0D", 5) + std::string(13, '\0') + std::string("\x49\x01\x00", 3));
+  ASSERT_TRUE(write_all(fd, std::string("\x77\x00", 2)));
+  EXPECT_EQ(read_until(fd, &tag, [](const std::string& s) { return s.size() >= 3; }), std::string("\x40\x01\x01", 3));
+  EXPECT_EQ(tag.tlv_requests(), 1u);
+  EXPECT_TRUE(tag.tlv_polled());
+  EXPECT_FALSE(tag.in_shell());
+  // Two CRs in a row (outside a frame) enter the shell.
   ASSERT_TRUE(write_all(fd, "\r\r"));
   ASSERT_TRUE(write_all(fd, "help\r"));
   const std::string banner = read_until(fd, &tag, [](const std::string& s) {

@@ -71,7 +71,7 @@ TEST(StreamStats, CounterNamesAreStableAndUnique) {
   s.reconnects = 2;
   std::set<std::string> names;
   std::map<std::string, uint64_t> values;
-  s.for_each([&](const std::string& n, uint64_t v) {
+  s.for_each(Mode::kAuto, [&](const std::string& n, uint64_t v) {
     EXPECT_TRUE(names.insert(n).second) << n;
     EXPECT_LE(n.size(), 31u) << n;  // ServiceHealth counter names are string<31>
     values[n] = v;
@@ -80,17 +80,75 @@ TEST(StreamStats, CounterNamesAreStableAndUnique) {
                         "parse_glued", "parse_bad_number", "parse_bad_count", "parse_not_a_record"}) {
     EXPECT_TRUE(names.count(n)) << n;
   }
+  for (const char* n : {"tlv_requests", "tlv_timeouts", "tlv_repeats", "tlv_err_busy", "tlv_err_other",
+                        "handshakes", "gap_ms", "device_resets"}) {
+    EXPECT_TRUE(names.count(n)) << n;
+  }
   EXPECT_EQ(values["parse_glued"], 3u);
   EXPECT_EQ(values["reconnects"], 2u);
-  // With the gateway's own counters and the runtime's, still within the IDL bound of 32.
+  // With the gateway's own two counters, still within the IDL bound of 32 (auto: every counter).
   EXPECT_LE(names.size() + 2, 32u);
+  // Per mode: only what the mode can produce.
+  std::set<std::string> tlv_names, shell_names;
+  s.for_each(Mode::kTlv, [&](const std::string& n, uint64_t) { tlv_names.insert(n); });
+  s.for_each(Mode::kShell, [&](const std::string& n, uint64_t) { shell_names.insert(n); });
+  EXPECT_TRUE(tlv_names.count("tlv_err_busy"));
+  EXPECT_FALSE(tlv_names.count("handshakes"));
+  EXPECT_TRUE(shell_names.count("handshakes"));
+  EXPECT_FALSE(shell_names.count("tlv_requests"));
+  EXPECT_LT(tlv_names.size(), names.size());
+}
+
+TEST(StreamStats, StatusCodesAreCountedByCode) {
+  StreamStats s;
+  s.count_status(4);
+  s.count_status(4);
+  s.count_status(1);
+  s.count_status(200);
+  std::map<std::string, uint64_t> v;
+  s.for_each(Mode::kTlv, [&](const std::string& n, uint64_t x) { v[n] = x; });
+  EXPECT_EQ(v["tlv_err_busy"], 2u);
+  EXPECT_EQ(v["tlv_err_unknown_cmd"], 1u);
+  EXPECT_EQ(v["tlv_err_other"], 1u);
+  EXPECT_EQ(v["tlv_err_internal"], 0u);
+}
+
+TEST(DefaultLatency, FollowsTheModeTheBaudAndThePollRate) {
+  // shell: 3 ms LE + 150 bytes at 11520 bytes/s.
+  EXPECT_NEAR(default_latency_ms(Mode::kShell, 115200, 20), 3.0 + 150 * 10000.0 / 115200, 1e-9);
+  // tlv at 20 Hz: half the 50 ms period + 3 ms + 103 bytes.
+  EXPECT_NEAR(default_latency_ms(Mode::kTlv, 115200, 20), 25.0 + 3.0 + 103 * 10000.0 / 115200, 1e-9);
+  // Polling slower than PANS's 10 Hz epochs does not make the data older than an epoch.
+  EXPECT_NEAR(default_latency_ms(Mode::kTlv, 115200, 2), 50.0 + 3.0 + 103 * 10000.0 / 115200, 1e-9);
+  EXPECT_GT(default_latency_ms(Mode::kShell, 9600, 20), default_latency_ms(Mode::kShell, 115200, 20));
+}
+
+TEST(RangeMapper, PublishesUnknownAddressesOnlyWhenAllowed) {
+  Epoch e;
+  e.format = Format::kTlv;
+  e.ranges = {{0x1A0B, 3.0, 80}, {0x1A01, 4.0, 90}};
+  RangeMapper strict({{0x1A01, "GD1"}}, 0);
+  ASSERT_EQ(strict.map(e, 10).size(), 1u);
+  EXPECT_EQ(strict.unknown_addresses(), 1u);
+  RangeMapper open({{0x1A01, "GD1"}}, 0, true);
+  const auto out = open.map(e, 10);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].gd_id, "uwb-1A0B");
+  EXPECT_EQ(out[0].quality, 80);
+  EXPECT_EQ(out[0].source, "tlv");
+  EXPECT_EQ(out[1].gd_id, "GD1");
+  EXPECT_EQ(open.unknown_addresses(), 1u);
+  EXPECT_EQ(open.mapped(), 2u);
 }
 
 TEST(Modes, NamesRoundTrip) {
   EXPECT_EQ(parse_mode("shell"), Mode::kShell);
   EXPECT_EQ(parse_mode("lines"), Mode::kLines);
-  EXPECT_FALSE(parse_mode("tlv"));
+  EXPECT_EQ(parse_mode("tlv"), Mode::kTlv);
+  EXPECT_EQ(parse_mode("auto"), Mode::kAuto);
+  EXPECT_FALSE(parse_mode("binary"));
   EXPECT_EQ(to_string(Mode::kShell), "shell");
+  EXPECT_EQ(to_string(Mode::kTlv), "tlv");
 }
 
 TEST(SerialPort, ReportsAMissingDeviceAndBadBauds) {

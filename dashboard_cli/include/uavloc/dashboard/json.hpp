@@ -4,13 +4,17 @@
 //
 // Report schema (pretty-printed, 2-space indent, keys in this order, additions after):
 //   {"mission": {"mission_id", "phase", "altitude_m", "gd_height_m", "speed_mps", "gd_count",
-//                "eps_s_m", "gamma_d_m", "gamma_h_m", "stamp_ns", +"known"},
+//                "eps_s_m", "gamma_d_m", "gamma_h_m", "stamp_ns", +"known",
+//                +"scan_spacing_m", +"area_x_min_m", +"area_x_max_m", +"area_y_min_m",
+//                +"area_y_max_m"},
 //    "gds": [{"gd_id", "truth": {"x_m", "y_m", +"z_m"},
 //             "estimates": {"<algorithm>": {"x_m", "y_m", "error_m", "bound_m", "n", "status",
-//                                            +"reason", +"stamp_ns"}}}],
+//                                            +"reason", +"stamp_ns", +"cov_xx_m2", +"cov_xy_m2",
+//                                            +"cov_yy_m2"}}, +"last_range_ns"}],
 //    "summary": {"<algorithm>": {"localized", "mean_error_m", "median_error_m", "p95_error_m",
 //                                "max_error_m", +"gds", +"final", +"failed", +"evaluated"}},
-//    "drones": [{"drone_id", "x_m", "y_m", "z_m", "link", "stamp_ns", +"fix_type"}],
+//    "drones": [{"drone_id", "x_m", "y_m", "z_m", "link", "stamp_ns", +"fix_type", +"progress_m",
+//                +"path_length_m", +"remaining_s"}],
 //    "services": [{"service", "alive", "counters": {"<name>": <count>}, +"kind", +"state",
 //                  +"last_error", +"stamp_ns", +"pid"}],
 //    +"complete", +"all_localized", +"primary", +"generated_ns"}

@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 
+#include "uavloc/dashboard/progress.hpp"
 #include "uavloc/dashboard/snapshot.hpp"
 
 namespace uavloc::dashboard {
@@ -23,8 +24,12 @@ class Model {
   void set_mission(MissionView m);
   // e.error_m is ignored: snapshot() computes it against the truth.
   void set_estimate(const std::string& gd_id, const std::string& algorithm, EstimateView e);
-  // Replaces the drone's view: the latest pose wins.
+  // Replaces the drone's view: the latest pose wins. Also extends the drone's track and, once the
+  // mission's path is known, its progress along it (progress.hpp); d.track and d.progress_* are
+  // ignored.
   void set_drone(DroneView d);
+  // A RangeSample of this GD: keeps the newest stamp (GdView::last_range_ns).
+  void set_range(const std::string& gd_id, int64_t stamp_ns);
   void set_service(ServiceView s);
   // Marks a known service alive or not (instance state changes that carry no data); unknown ids
   // are ignored.
@@ -37,6 +42,7 @@ class Model {
   MissionView mission_;
   std::map<std::string, GdView, NaturalLess> gds_;
   std::map<std::string, DroneView, NaturalLess> drones_;
+  std::map<std::string, PathProgress, NaturalLess> progress_;  // per drone, for mission_'s path
   std::map<std::string, ServiceView, NaturalLess> services_;
 };
 

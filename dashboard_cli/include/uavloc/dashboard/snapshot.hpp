@@ -52,7 +52,16 @@ struct MissionView {
   double gamma_d_m = kNaN;
   double gamma_h_m = kNaN;
   int64_t stamp_ns = 0;  // time of the last phase change
+  // The planned path's parameters (MissionState): area in ENU metres about HOME, scan spacing.
+  double scan_spacing_m = kNaN;
+  double area_x_min_m = kNaN;
+  double area_x_max_m = kNaN;
+  double area_y_min_m = kNaN;
+  double area_y_max_m = kNaN;
 };
+
+// Whether the area and scan spacing are known (finite, non-empty area, positive spacing).
+bool has_area(const MissionView& m);
 
 struct EstimateView {
   double x_m = kNaN;
@@ -63,6 +72,10 @@ struct EstimateView {
   EstimateStatus status = EstimateStatus::kInsufficient;
   std::string reason;     // why not localized (empty when localized)
   int64_t stamp_ns = 0;
+  // Covariance of (x, y) in m^2; NaN when the algorithm gives none.
+  double cov_xx_m2 = kNaN;
+  double cov_xy_m2 = kNaN;
+  double cov_yy_m2 = kNaN;
 };
 
 struct GdView {
@@ -72,6 +85,7 @@ struct GdView {
   double truth_y_m = kNaN;
   double truth_z_m = kNaN;
   std::map<std::string, EstimateView> estimates;  // by algorithm name
+  int64_t last_range_ns = 0;  // stamp of the newest RangeSample of this GD (0: none seen)
 };
 
 struct DroneView {
@@ -82,6 +96,16 @@ struct DroneView {
   LinkState link = LinkState::kUnknown;
   int fix_type = 0;  // MAVLink GPS_FIX_TYPE
   int64_t stamp_ns = 0;
+  // Mission progress along the planned path (progress.hpp); NaN when the path is unknown.
+  double progress_m = kNaN;
+  double path_length_m = kNaN;
+  double remaining_s = kNaN;  // time left to fly the rest of the path
+  // Where the drone has been (ground plane), oldest first, thinned to points >= 0.5 m apart.
+  struct PathPoint {
+    double x_m;
+    double y_m;
+  };
+  std::vector<PathPoint> track;
 };
 
 struct ServiceView {
@@ -106,6 +130,9 @@ struct Snapshot {
   std::vector<std::string> algorithms() const;
   // The GD with this id, or nullptr.
   const GdView* find_gd(std::string_view gd_id) const;
+  // The data's own clock: the newest stamp of any drone pose or range (0 when none), so ages
+  // read the same against a live mission and a replayed recording.
+  int64_t data_now_ns() const;
 };
 
 // Natural ("human") order: digit runs compare by numeric value, so "GD2" < "GD10" and

@@ -6,9 +6,14 @@
 // a second GCS) is ignored and counted.
 // Link state: LINK_UNKNOWN until the target's first heartbeat, then OK; LOST when no heartbeat for
 // heartbeat_timeout; OK again on the next one.
-// Usability: a pose is usable only when the link is OK and the GPS has a 3D fix (GPS_RAW_INT
-// fix_type >= 3). Before any GPS_RAW_INT has been heard, GLOBAL_POSITION_INT (which autopilots
-// only send with a position estimate) is trusted.
+// Usability: a pose is usable only when the link is OK, the GPS has a 3D fix (GPS_RAW_INT
+// fix_type >= 3) and the ENU origin is known. Before any GPS_RAW_INT has been heard,
+// GLOBAL_POSITION_INT (which autopilots only send with a position estimate) is trusted.
+// HOME: the station config's HOME, or (home_from_autopilot) the autopilot's HOME_POSITION. The
+// autopilot's HOME follows its latest HOME_POSITION while disarmed and is locked once armed (the
+// mission's frame must not move under the measurements; later changes are counted, not applied).
+// Until the first HOME_POSITION, poses are published as unusable, with ENU about the config's HOME.
+// Time: stamps come from BootTimeMapper (TIMESYNC answers, SYSTEM_TIME, arrival bound).
 // Not thread-safe: one link, one thread. Time comes from the arrival stamps passed in.
 #include <cmath>
 #include <cstdint>
@@ -43,6 +48,7 @@ struct TrackerStats {
   uint64_t other_systems = 0;  // messages from systems that are not the target
   uint64_t home_positions = 0;
   uint64_t link_losses = 0;
+  uint64_t home_changes_ignored = 0;  // autopilot HOME moved while armed (home_from_autopilot)
 };
 
 class PoseTracker {
@@ -50,6 +56,9 @@ class PoseTracker {
   struct Params {
     uint8_t sysid = 0;  // 0: the first autopilot heard
     int64_t heartbeat_timeout_ns = 3'000'000'000;
+    bool home_from_autopilot = false;
+    // TIMESYNC answers whose ts1 is older than this are not ours (or too late to be useful).
+    int64_t timesync_max_age_ns = 10'000'000'000;
   };
 
   PoseTracker(const geo::EnuFrame& home, Params p) : home_(home), params_(p) {}
@@ -66,6 +75,9 @@ class PoseTracker {
   const std::optional<geo::Geodetic>& autopilot_home() const { return autopilot_home_; }
   const TrackerStats& stats() const { return stats_; }
   const BootTimeMapper& time_map() const { return time_; }
+  // The ENU origin in use; false while home_from_autopilot waits for HOME_POSITION.
+  bool home_known() const { return !params_.home_from_autopilot || autopilot_home_.has_value(); }
+  const geo::EnuFrame& home() const { return home_; }
 
  private:
   geo::EnuFrame home_;
@@ -80,6 +92,7 @@ class PoseTracker {
   float v_acc_m_ = NAN;
   uint32_t seq_ = 0;
   std::optional<geo::Geodetic> autopilot_home_;
+  bool home_locked_ = false;
   BootTimeMapper time_;
   TrackerStats stats_;
 };

@@ -30,9 +30,10 @@
 
 namespace uavloc::uwb {
 
-enum class Format : uint8_t { kLec, kLes, kLep, kLines };
+// kTlv: the binary API's dwm_loc_get response (tlv.hpp), not a line format.
+enum class Format : uint8_t { kLec, kLes, kLep, kLines, kTlv };
 
-// "lec", "les", "lep", "lines" (also the RangeSample `source`).
+// "lec", "les", "lep", "lines", "tlv" (also the RangeSample `source`).
 std::string_view to_string(Format f);
 std::optional<Format> parse_format(std::string_view name);
 

@@ -2,7 +2,8 @@
 // Maps parsed ranges to the samples the gateway publishes: UWB short address -> GD id (from the
 // station config's gd list), stamp = arrival time minus the configured UWB pipeline latency,
 // quality 100 when the format carries none, a sequence number that counts every mapped sample.
-// Ranges from addresses not in the list are counted (and logged once per address), never mapped.
+// Ranges from addresses not in the list are counted (and logged once per address); they are mapped
+// only when unknown GDs are allowed, with gd_id "uwb-<4 uppercase hex digits>" (e.g. "uwb-1A0B").
 // Not thread-safe except the counters, which may be read from any thread.
 #include <atomic>
 #include <cstdint>
@@ -27,7 +28,9 @@ struct MappedRange {
 
 class RangeMapper {
  public:
-  RangeMapper(std::map<uint16_t, std::string> gd_by_address, int64_t latency_ns);
+  RangeMapper(std::map<uint16_t, std::string> gd_by_address, int64_t latency_ns,
+              bool allow_unknown = false);
+  static std::string unknown_gd_id(uint16_t address);
 
   std::vector<MappedRange> map(const Epoch& epoch, int64_t arrival_ns);
 
@@ -37,6 +40,7 @@ class RangeMapper {
  private:
   std::map<uint16_t, std::string> gd_by_address_;
   int64_t latency_ns_;
+  bool allow_unknown_;
   uint32_t next_seq_ = 0;
   std::set<uint16_t> warned_;
   std::atomic<uint64_t> unknown_{0};

@@ -4,9 +4,9 @@
 // A Session gets every chunk read from the device (with its arrival time) and a periodic tick; it
 // writes its own commands to the descriptor, turns lines into Epochs through the parser of its
 // format and hands them to the EpochSink with the arrival time of the line's last byte. Modes plug
-// in here (make_session): `shell` (PANS shell streaming, the handshake below) and `lines` (a
-// passive line stream, no handshake). Binary TLV mode and auto-probing are later additions of the
-// same interface.
+// in here (make_session): `shell` (PANS shell streaming, the handshake below), `lines` (a passive
+// line stream, no handshake), `tlv` (binary API, dwm_loc_get polled, see TlvSession) and `auto`
+// (probe with one TLV request: a TLV answer -> tlv, otherwise the shell handshake).
 //
 // ShellSession states:
 //   kIdle --start()--> kHandshake: sent "\r\r" (PANS enters its shell on two CRs within a second;
@@ -16,6 +16,8 @@
 //   kHandshake --handshake_timeout without prompt--> kHandshake: "\r\r" again (handshake_retries)
 //   kStreaming --stream_idle_timeout without a byte--> kHandshake (stream_restarts): a rebooted
 //       module is back in TLV mode and silent; re-entering the shell is harmless otherwise
+//   kStreaming --a boot banner line ("DWM1001 ...")--> kHandshake (device_resets): the module
+//       rebooted and is back in its shell without our stream
 //   kStreaming --stop()--> kStopped: sent "\r" (stops the stream) then "quit\r" (back to TLV mode),
 //       so the module is left as it boots. stop() in kHandshake sends nothing: the module may still
 //       be in TLV mode, where shell text would be read as TLV frames.
@@ -36,11 +38,12 @@
 #include "uavloc/uwb/line_assembler.hpp"
 #include "uavloc/uwb/parsers.hpp"
 #include "uavloc/uwb/rate_limiter.hpp"
+#include "uavloc/uwb/tlv.hpp"
 
 namespace uavloc::uwb {
 
-enum class Mode : uint8_t { kShell, kLines };
-std::string_view to_string(Mode m);  // "shell", "lines"
+enum class Mode : uint8_t { kShell, kLines, kTlv, kAuto };
+std::string_view to_string(Mode m);  // "shell", "lines", "tlv", "auto"
 std::optional<Mode> parse_mode(std::string_view name);
 
 // Cumulative counters of a device stream (across reconnects when shared by DeviceLink).
@@ -58,10 +61,20 @@ struct StreamStats {
   std::atomic<uint64_t> open_failures{0};
   std::atomic<uint64_t> disconnects{0};  // read error, EOF or hang-up on an open device
   std::atomic<uint64_t> reconnects{0};   // successful opens after the first
+  std::atomic<uint64_t> gap_ms{0};       // total time from a device loss until it streamed again
+  std::atomic<uint64_t> device_resets{0};  // boot banners seen mid-stream
+  // TLV mode.
+  std::atomic<uint64_t> tlv_requests{0};
+  std::atomic<uint64_t> tlv_timeouts{0};  // requests without a complete response in time
+  std::atomic<uint64_t> tlv_repeats{0};   // responses identical to the previous one (same epoch)
+  std::array<std::atomic<uint64_t>, tlv::kStatusCount + 1> tlv_status{};  // by code; [6]: other
 
   uint64_t parse_errors(ParseError e) const { return parse[static_cast<size_t>(e)].load(); }
-  // Calls fn for every counter, named as in ServiceHealth: "bytes", ..., "parse_truncated", ...
-  void for_each(const std::function<void(const std::string& name, uint64_t value)>& fn) const;
+  void count_status(uint8_t code) { ++tlv_status[std::min<size_t>(code, tlv::kStatusCount)]; }
+  // Calls fn for every counter of `mode`, named as in ServiceHealth: "bytes", ...,
+  // "parse_truncated", ..., "tlv_err_busy". Shell-only counters are left out in tlv mode and TLV
+  // ones in shell/lines mode, so that all fit in ServiceHealth's 32 counters (auto: all of them, 30 + the gateway's 2).
+  void for_each(Mode mode, const std::function<void(const std::string& name, uint64_t value)>& fn) const;
 };
 
 using EpochSink = std::function<void(const Epoch& epoch, int64_t arrival_ns)>;
@@ -73,6 +86,10 @@ struct SessionOptions {
   std::chrono::milliseconds handshake_timeout{2000};
   std::chrono::milliseconds stream_idle_timeout{5000};  // 0: never restart
   std::chrono::milliseconds error_log_period{1000};     // at most one log per error kind per period
+  // TLV mode.
+  std::chrono::milliseconds poll_period{50};        // one dwm_loc_get per period (20 Hz)
+  std::chrono::milliseconds response_timeout{200};  // an unanswered request is given up
+  std::chrono::milliseconds probe_timeout{500};     // auto: wait this long for a TLV answer
 };
 
 // Parses complete lines of one format: counts, logs parse errors at a bounded rate (with the
@@ -124,6 +141,7 @@ class ShellSession final : public Session {
   void send_handshake(int64_t now_ns);
   void enter_streaming(int64_t now_ns);
   void on_line(std::string_view line, int64_t arrival_ns);
+  bool is_boot_banner(std::string_view line) const;
   // Index just past a complete prompt in `bytes` (matching across chunks), or npos.
   size_t find_prompt(std::string_view bytes);
 
@@ -155,7 +173,91 @@ class LinesSession final : public Session {
   LineHandler handler_;
 };
 
+// Binary TLV API. States:
+//   kIdle --start()--> kPolling: one dwm_loc_get (0C 00) every poll_period, never two outstanding.
+//   A response (any status) ends the outstanding request; status != 0 is counted by code
+//   (tlv_err_<name>); a response identical to the previous one is the same PANS epoch polled
+//   twice and counted in tlv_repeats, not delivered. No complete response within
+//   response_timeout: tlv_timeouts (+ a partial frame dropped as parse_truncated); polling goes
+//   on, which is also how a rebooting module (silent, then answering again) is ridden out.
+//   Shell text on the wire ("dwm> " prompt, a lec line or the boot banner): the module is in its shell, not
+//   in TLV mode; "\r" (stops a stream) and "quit\r" are sent to bring it back (device_resets for
+//   a banner).
+//   streaming() holds once a response arrived and fewer than 3 requests in a row timed out.
+//   stop(): nothing to send -- the module stays in TLV mode, as it boots; a late answer to the
+//   last request is harmless.
+class TlvSession final : public Session {
+ public:
+  TlvSession(int fd, SessionOptions opt, StreamStats& stats, EpochSink sink);
+  void start(int64_t now_ns) override;
+  void on_bytes(std::string_view bytes, int64_t arrival_ns) override;
+  void on_tick(int64_t now_ns) override;
+  void stop() override { stopped_ = true; }
+  bool streaming() const override { return answered_ && consecutive_timeouts_ < 3 && !stopped_; }
+
+  static constexpr std::string_view kShellExit = "\rquit\r";
+
+ private:
+  void send_request(int64_t now_ns);
+  void on_response(const tlv::Response& r, int64_t arrival_ns);
+  void account_errors(int64_t now_ns);
+
+  int fd_;
+  SessionOptions opt_;
+  StreamStats& stats_;
+  EpochSink sink_;
+  tlv::TlvDecoder decoder_;
+  RateLimiter log_limiter_;
+  std::string last_raw_;
+  std::string text_tail_;  // the last bytes, to spot shell text across reads
+  bool outstanding_ = false;
+  bool answered_ = false;
+  bool stopped_ = false;
+  int consecutive_timeouts_ = 0;
+  int64_t sent_ns_ = 0;
+  int64_t next_poll_ns_ = 0;
+  int64_t last_shell_exit_ns_ = 0;
+};
+
+// Probes once with dwm_loc_get: a TLV response within probe_timeout -> a TlvSession; anything else
+// (silence, shell text, a lec stream) -> a ShellSession. The chosen session then runs as usual.
+class AutoSession final : public Session {
+ public:
+  AutoSession(int fd, SessionOptions opt, StreamStats& stats, EpochSink sink);
+  void start(int64_t now_ns) override;
+  void on_bytes(std::string_view bytes, int64_t arrival_ns) override;
+  void on_tick(int64_t now_ns) override;
+  void stop() override;
+  bool streaming() const override { return inner_ && inner_->streaming(); }
+  // kAuto while probing, then kTlv or kShell.
+  Mode detected() const { return detected_; }
+
+ private:
+  void choose(Mode m, int64_t now_ns);
+
+  int fd_;
+  SessionOptions opt_;
+  StreamStats& stats_;
+  EpochSink sink_;
+  tlv::TlvDecoder probe_;
+  std::unique_ptr<Session> inner_;
+  Mode detected_ = Mode::kAuto;
+  int64_t probe_sent_ns_ = 0;
+};
+
 std::unique_ptr<Session> make_session(Mode mode, int fd, const SessionOptions& opt,
                                       StreamStats& stats, EpochSink sink);
+
+// The default pipeline latency (ms) subtracted from arrival stamps when the config sets none: how
+// old a range is when its last byte arrives, from the PANS timing and the UART transfer time
+// (10 bits per byte at `baud`, 8N1):
+//   shell: the location engine's solve (le_us ~3 ms in PANS output) + a 4-anchor lec line with POS
+//          (~150 bytes: 13.0 ms at 115200); lec is printed as soon as the epoch is solved.
+//   tlv:   + half the effective poll period (responses are polled asynchronously to PANS's 10 Hz
+//          epochs; with repeats dropped an epoch is first seen on average min(poll, 100 ms)/2 after
+//          it was solved) + dwm_loc_get's 2-byte request and 101-byte 4-anchor response (8.9 ms).
+//   lines: the transfer of a ~24-byte line (2.1 ms); nothing is known of the board's own delay.
+//   auto:  as tlv (what the probe picks on a PANS module).
+double default_latency_ms(Mode mode, int baud, double poll_hz);
 
 }  // namespace uavloc::uwb

@@ -1,7 +1,7 @@
 #pragma once
 // Localization algorithms: pure functions (measurements of one GD, params) -> estimate, or "not
 // localized, because ...". They keep no state, read no clock and are safe to call from any thread.
-// Each one is registered by name in algorithms() so the service selects them with --algorithm.
+// Each one is registered by name in algorithms() so the service selects them with --algorithms.
 #include <Eigen/Core>
 
 #include <limits>
@@ -28,6 +28,22 @@ struct AlgorithmParams {
   // spread along it. A GD heard from one vertical scan is then mirror-ambiguous.
   double min_spread_m = 1.0;
   double min_spread_ratio = 1e-3;
+  double gamma_h_m = 0;                // altitude (barometric) accuracy, 95 %: the E_d model
+  // The paper's selection parameters (scan, drbc, drf, ioc, ioa): target ground distance d,
+  // tolerance tau (selected waypoints have d_i in [d - tau, d + tau]; when a scan has none within
+  // tau, its closest one within 3 tau is taken), minimum angle beta (0 = unconstrained) judged
+  // around a coarse estimate made from the measurements.
+  double target_ground_m = 20;
+  double ground_tolerance_m = 1;
+  double min_angle_deg = 0;
+  // robust: loss on the whitened residual r_i / sigma_i; Huber (true) or Cauchy (false) with
+  // this scale (in sigmas). Huber 1.345 keeps 95 % efficiency on Gaussian noise.
+  bool robust_huber = true;
+  double robust_loss_scale = 1.345;
+  // robust: also drop measurements with ground distance below this times the drone's height above
+  // the GD (0: off). Near overhead a slant carries the (correlated, unmodelled-as-such) altitude
+  // drift into the ground plane amplified by h/d; the service sets 1 (elevation <= 45 degrees).
+  double robust_min_d_over_h = 0;
   int max_iterations = 50;             // Gauss-Newton
   double tolerance_m = 1e-9;           // Gauss-Newton stops when a step is shorter than this
 };
@@ -38,6 +54,9 @@ struct Estimate {
   double bound_m = std::numeric_limits<double>::quiet_NaN();  // algorithm-specific error bound
   size_t measurements_used = 0;
   double rms_residual_m = std::numeric_limits<double>::quiet_NaN();
+  // robust only: the Cramer-Rao bound of the geometry, sqrt(trace(FIM^-1)) (m, RMSE lower bound of
+  // any unbiased estimator under the error model's independent per-measurement sigmas).
+  double crb_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct NotLocalized {

@@ -11,6 +11,8 @@
 //   recomputed (same rate limit) and republished FINAL/FAILED.
 //   set_mission_done(false) (a new flight) returns every GD to the provisional states at the
 //   next poll().
+// Deterministic: a GD's measurements are sorted in canonical order (types.hpp) before every
+// computation, so the same measurements in any arrival order give the same estimates.
 // Every configured GD is announced by the first poll() (INSUFFICIENT "no measurements" when it
 // has none), so a monitor sees every GD from the start.
 // Thread-safety: none; use from one thread (the service loop).
@@ -23,6 +25,7 @@
 
 #include "uavloc/localization/algorithm.hpp"
 #include "uavloc/localization/associator.hpp"
+#include "uavloc/localization/time_offset.hpp"
 #include "uavloc/runtime/clock.hpp"
 
 namespace uavloc::localization {
@@ -41,6 +44,12 @@ struct LocalizerParams {
   double provisional_period_s = 1;
   double final_grace_s = 1;
   std::vector<std::string> algorithms{"lsq"};
+  // The UWB-to-pose time offset (time_offset.hpp): estimated by update_time_offset() (the service
+  // calls it periodically; the localizer itself before the final estimates) when estimate is set,
+  // and applied to every measurement (waypoint + velocity * offset) when apply is set too.
+  bool estimate_time_offset = true;
+  bool apply_time_offset = false;
+  double time_offset_search_s = 0.5;
 };
 
 // One estimate to publish.
@@ -80,10 +89,16 @@ class Localizer {
   // Whether the final estimates have been issued (mission done and the grace period over).
   bool finalized() const { return finalized_; }
 
+  // Re-estimates the time offset from every GD's measurements (a few hundred lsq fits: call it
+  // every few seconds, not per sample). No-op unless params.estimate_time_offset.
+  void update_time_offset();
+  const std::optional<TimeOffset>& time_offset() const { return time_offset_; }
+
  private:
   struct Gd {
     GroundDeviceInfo info;
-    std::vector<Measurement> measurements;
+    std::vector<Measurement> measurements;  // canonical order after sort()
+    bool sorted = true;
     bool dirty = false;      // measurements added since the last computation
     bool announced = false;  // at least one update issued
     std::optional<int64_t> last_computed_ns;
@@ -92,6 +107,7 @@ class Localizer {
   void add(Measurement m);
   Result run(const AlgorithmInfo& a, const Gd& gd) const;
   void compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const;
+  void sort(Gd& gd) const;
 
   LocalizerParams params_;
   const Clock& clock_;
@@ -101,6 +117,7 @@ class Localizer {
   bool mission_done_ = false;
   int64_t final_due_ns_ = 0;
   bool finalized_ = false;
+  std::optional<TimeOffset> time_offset_;
 };
 
 }  // namespace uavloc::localization

@@ -34,7 +34,14 @@ struct Measurement {
   Eigen::Vector3d waypoint_m;   // drone ENU position interpolated at the range's time
   double slant_m = 0;
   double ground_m = 0;          // sqrt(max(0, s^2 - (z - z_gd)^2)): distance on the GD's plane
+  // Drone velocity between the bracketing poses (zero when unknown): lets the localizer re-time a
+  // measurement by a small UWB-to-pose offset dt (waypoint + velocity * dt) without re-associating.
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
 };
+
+// The canonical order of a GD's measurements: (stamp, drone, slant, waypoint). The localizer sorts
+// by it before computing, so the estimates do not depend on the arrival order.
+bool canonical_less(const Measurement& a, const Measurement& b);
 
 // Ground distance of a slant range measured from height `waypoint_z_m` to a GD at `gd_z_m`.
 // Noise can make s < |dz|; the result is then 0 (useless for ground-distance selection).

@@ -15,6 +15,7 @@ namespace uavloc::dds {
   };
 
 UAVLOC_TOPIC(uavloc_DronePose, "DronePose", qos::sensor_stream)
+UAVLOC_TOPIC(uavloc_DroneTruth, "DroneTruth", qos::sensor_stream)
 UAVLOC_TOPIC(uavloc_RangeSample, "RangeSample", qos::sensor_stream)
 UAVLOC_TOPIC(uavloc_GroundTruth, "GroundTruth", qos::state)
 UAVLOC_TOPIC(uavloc_MissionState, "MissionState", qos::state)

@@ -35,4 +35,22 @@ class MissionPath {
   std::vector<double> scan_xs_;
 };
 
+// Time along a path: horizontal segments at speed_mps, vertical ones (takeoff, landing) at
+// climb_rate_mps. Maps flight time to path length, so the drone's true position at any time t is
+// path.at(timeline.s_at(t)).
+class PathTimeline {
+ public:
+  PathTimeline(const MissionPath& path, double speed_mps, double climb_rate_mps);
+  double duration_s() const { return t_.back(); }
+  double s_at(double t_s) const;  // clamped to [0, length]
+
+ private:
+  std::vector<double> s_, t_;  // at each vertex
+};
+
+// Drone `index` of `count` splitting the area: the scans of `p` are dealt in contiguous blocks
+// (the first `scans % count` drones get one more), each drone flying its own block from and back
+// to the shared HOME. Throws std::invalid_argument when there are more drones than scans.
+PathParams split_area(const PathParams& p, int count, int index);
+
 }  // namespace uavloc::sim

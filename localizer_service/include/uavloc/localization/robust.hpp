@@ -1,0 +1,36 @@
+#pragma once
+// `robust` (beyond the paper): every usable measurement (ground distance >= d_min, and >=
+// robust_min_d_over_h times the height above the GD: 1 in the service, 0 = off by default), weighted
+// nonlinear least squares on the slant ranges with the GD height known.
+//
+// - Weights 1 / sigma_i^2 from the error model: sigma_i^2 = sigma_s^2 + sigma_xy^2 (d_i / s_i)^2 +
+//   sigma_z^2 (dz_i / s_i)^2 (the slant's own noise plus the drone's horizontal and vertical
+//   position noise projected on the line of sight), sigma_s = eps_s / 2, sigma_xy = the per-axis
+//   sigma of gamma_d (95 %, 2-D), sigma_z = gamma_h / 1.96.
+// - Robust loss on the whitened residuals r_i / sigma_i (Huber, or Cauchy), iteratively
+//   reweighted Gauss-Newton with step halving: an NLoS range (always too long) loses its weight.
+// - Initial guess: the linearised circle system (as lsq); the mirror image across the waypoints'
+//   principal axis is refitted too and the better kept, not localized when both fit alike.
+// - Covariance (J^T W J)^-1 (W the final weights / sigma_i^2), scaled by the fitted chi-square per
+//   degree of freedom when that exceeds 1, plus the rolling error's isotropic term (the GPS drift is
+//   common to many waypoints: no fit averages it away); bound_m = the 95 % radius of that
+//   covariance's major axis, sqrt(5.991 lambda_max).
+// - crb_m: the Cramer-Rao bound of the geometry, sqrt(trace(F^-1)), F = sum g_i g_i^T / sigma_i^2,
+//   g_i = (p - W_i)_xy / |p - W_i| at the estimate (independent Gaussian errors of sigma_i).
+#include <span>
+
+#include "uavloc/localization/algorithm.hpp"
+
+namespace uavloc::localization {
+
+Result robust(std::span<const Measurement> measurements, const AlgorithmParams& params);
+
+// sigma_i of one measurement under the error model (see above).
+double measurement_sigma_m(const Measurement& m, const AlgorithmParams& params);
+
+// The Cramer-Rao bound (m) of `measurements` for a GD at (xy, params.gd_height_m); NaN when the
+// Fisher information is singular.
+double cramer_rao_bound_m(std::span<const Measurement> measurements, const Eigen::Vector2d& xy_m,
+                          const AlgorithmParams& params);
+
+}  // namespace uavloc::localization

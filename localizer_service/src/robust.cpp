@@ -1,0 +1,253 @@
+#include "uavloc/localization/robust.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace uavloc::localization {
+namespace {
+
+constexpr double kChi2_2dof_95 = 5.991;
+constexpr double kChi2_1dof_997 = 9.0;
+constexpr double kDistinctMinimum_m = 0.5;
+
+template <class... A>
+std::string format(const char* fmt, A... args) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
+using Ms = std::vector<const Measurement*>;
+
+double sigma_xy_of(const AlgorithmParams& p) { return p.gamma_d_m / std::sqrt(-2.0 * std::log(0.05)); }
+
+// rho(u) of the robust loss on a whitened residual u, and its IRLS weight rho'(u) / u.
+double loss(double u, const AlgorithmParams& p) {
+  const double k = p.robust_loss_scale, a = std::abs(u);
+  if (p.robust_huber) return a <= k ? 0.5 * u * u : k * a - 0.5 * k * k;
+  return 0.5 * k * k * std::log1p((u / k) * (u / k));
+}
+double weight(double u, const AlgorithmParams& p) {
+  const double k = p.robust_loss_scale, a = std::abs(u);
+  if (p.robust_huber) return a <= k ? 1.0 : k / a;
+  return 1.0 / (1.0 + (u / k) * (u / k));
+}
+
+struct Fit {
+  Eigen::Vector2d xy_m;
+  double cost = 0;  // sum of rho(r_i / sigma_i)
+  bool converged = false;
+};
+
+double total_loss(const Ms& ms, const std::vector<double>& sig, const Eigen::Vector3d& q,
+                  const AlgorithmParams& p) {
+  double c = 0;
+  for (size_t i = 0; i < ms.size(); ++i)
+    c += loss(((ms[i]->waypoint_m - q).norm() - ms[i]->slant_m) / sig[i], p);
+  return c;
+}
+
+// Iteratively reweighted Gauss-Newton with step halving on the robust cost.
+Fit irls(const Ms& ms, const std::vector<double>& sig, const Eigen::Vector2d& start,
+         const AlgorithmParams& p) {
+  Eigen::Vector3d q(start.x(), start.y(), p.gd_height_m);
+  Fit out{start, total_loss(ms, sig, q, p), false};
+  for (int it = 0; it < 2 * p.max_iterations; ++it) {
+    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < ms.size(); ++i) {
+      const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
+      const double rho = std::max(diff.norm(), 1e-9);
+      const double r = rho - ms[i]->slant_m;
+      const Eigen::Vector2d j = diff.head<2>() / rho;
+      const double w = weight(r / sig[i], p) / (sig[i] * sig[i]);
+      H += w * j * j.transpose();
+      g += w * r * j;
+    }
+    const Eigen::Vector2d step = H.ldlt().solve(-g);
+    if (!step.allFinite()) break;
+    const double c0 = out.cost;
+    double alpha = 1;
+    bool decreased = false;
+    Eigen::Vector3d next = q;
+    double c1 = c0;
+    for (int k = 0; k < 30; ++k, alpha /= 2) {
+      next.head<2>() = q.head<2>() + alpha * step;
+      c1 = total_loss(ms, sig, next, p);
+      if (c1 <= c0) {
+        decreased = true;
+        break;
+      }
+    }
+    if (!decreased) {
+      out.converged = true;
+      break;
+    }
+    q = next;
+    out.cost = c1;
+    // IRLS converges linearly: a micrometre step is converged for a position.
+    if ((alpha * step).norm() < std::max(p.tolerance_m, 1e-6)) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.xy_m = q.head<2>();
+  if (!out.xy_m.allFinite()) out.converged = false;
+  return out;
+}
+
+}  // namespace
+
+double measurement_sigma_m(const Measurement& m, const AlgorithmParams& p) {
+  const double s = std::max(m.slant_m, 1e-6);
+  const double sig_s = p.eps_s_m / 2, sig_xy = sigma_xy_of(p), sig_z = p.gamma_h_m / 1.959964;
+  const double dz = m.waypoint_m.z() - p.gd_height_m;
+  const double v = sig_s * sig_s + sig_xy * sig_xy * (m.ground_m / s) * (m.ground_m / s) +
+                   sig_z * sig_z * (dz / s) * (dz / s);
+  return std::sqrt(std::max(v, 1e-12));
+}
+
+double cramer_rao_bound_m(std::span<const Measurement> measurements, const Eigen::Vector2d& xy_m,
+                          const AlgorithmParams& p) {
+  Eigen::Matrix2d F = Eigen::Matrix2d::Zero();
+  const Eigen::Vector3d q(xy_m.x(), xy_m.y(), p.gd_height_m);
+  for (const Measurement& m : measurements) {
+    const Eigen::Vector3d diff = q - m.waypoint_m;
+    const double rho = diff.norm();
+    if (!(rho > 0)) continue;
+    const Eigen::Vector2d g = diff.head<2>() / rho;
+    const double s = measurement_sigma_m(m, p);
+    F += g * g.transpose() / (s * s);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(F);
+  if (!(eig.eigenvalues()(0) > 1e-12 * std::max(1.0, eig.eigenvalues()(1))))
+    return std::numeric_limits<double>::quiet_NaN();
+  return std::sqrt(F.inverse().trace());
+}
+
+Result robust(std::span<const Measurement> measurements, const AlgorithmParams& p) {
+  Ms ms;
+  size_t too_near = 0;
+  for (const Measurement& m : measurements) {
+    if (!m.waypoint_m.allFinite() || !std::isfinite(m.slant_m) || m.slant_m <= 0 ||
+        !std::isfinite(m.ground_m))
+      continue;
+    if (m.ground_m < p.min_ground_distance_m ||
+        m.ground_m < p.robust_min_d_over_h * std::abs(m.waypoint_m.z() - p.gd_height_m)) {
+      ++too_near;
+      continue;
+    }
+    ms.push_back(&m);
+  }
+  std::sort(ms.begin(), ms.end(),
+            [](const Measurement* a, const Measurement* b) { return canonical_less(*a, *b); });
+  const size_t n = ms.size();
+  if (n < 3) {
+    return NotLocalized{format("insufficient: %zu usable measurements, need 3 (%zu nearer than "
+                               "d_min %.1f m excluded)",
+                               n, too_near, p.min_ground_distance_m),
+                        n};
+  }
+  std::vector<double> sig(n);
+  for (size_t i = 0; i < n; ++i) sig[i] = measurement_sigma_m(*ms[i], p);
+
+  // Linearised circle system, centred (as lsq): 2 (p_i - c) . u = |p_i - c|^2 - mean - (d_i^2 - mean).
+  const auto rows = static_cast<Eigen::Index>(n);
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Measurement* m : ms) centre += m->waypoint_m.head<2>();
+  centre /= static_cast<double>(n);
+  Eigen::MatrixXd C(rows, 2);
+  Eigen::VectorXd cc(rows), dd(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Measurement& m = *ms[static_cast<size_t>(i)];
+    C.row(i) = (m.waypoint_m.head<2>() - centre).transpose();
+    cc(i) = C.row(i).squaredNorm();
+    dd(i) = m.ground_m * m.ground_m;
+  }
+  const Eigen::VectorXd b = (cc.array() - cc.mean()).matrix() - (dd.array() - dd.mean()).matrix();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(2.0 * C, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::Vector2d sv = svd.singularValues() / 2.0;
+  const double spread_major_m = sv(0) / std::sqrt(static_cast<double>(n));
+  const double spread_minor_m = sv(1) / std::sqrt(static_cast<double>(n));
+  if (!(spread_minor_m >= p.min_spread_m) ||
+      !(spread_minor_m >= p.min_spread_ratio * spread_major_m)) {
+    return NotLocalized{format("degenerate geometry: waypoints nearly collinear (cross-track "
+                               "spread %.2f m, along %.1f m; e.g. one scan only)",
+                               spread_minor_m, spread_major_m),
+                        n};
+  }
+  const Eigen::Vector2d start = centre + svd.solve(b);
+  Fit fit = irls(ms, sig, start, p);
+  if (!fit.converged)
+    return NotLocalized{format("diverged: robust Gauss-Newton did not converge in %d iterations",
+                               2 * p.max_iterations),
+                        n};
+  // The mirror across the waypoints' principal axis: keep the better minimum, refuse a tie.
+  const Eigen::Vector2d axis = svd.matrixV().col(0);
+  const Eigen::Vector2d rel = fit.xy_m - centre;
+  const Eigen::Vector2d mirror = centre + 2 * rel.dot(axis) * axis - rel;
+  if ((mirror - fit.xy_m).norm() > 2 * kDistinctMinimum_m) {
+    const Fit other = irls(ms, sig, mirror, p);
+    if (other.converged && (other.xy_m - fit.xy_m).norm() > kDistinctMinimum_m) {
+      const Fit best = other.cost < fit.cost ? other : fit;
+      const Fit alt = other.cost < fit.cost ? fit : other;
+      // Costs are in whitened units: 2 * delta is a chi-square difference.
+      const double delta_chi2 = 2 * (alt.cost - best.cost);
+      if (delta_chi2 < kChi2_1dof_997) {
+        return NotLocalized{format("degenerate geometry: (%.1f, %.1f) and its mirror (%.1f, %.1f) "
+                                   "fit alike (delta chi2 %.1f)",
+                                   best.xy_m.x(), best.xy_m.y(), alt.xy_m.x(), alt.xy_m.y(),
+                                   delta_chi2),
+                            n};
+      }
+      fit = best;
+    }
+  }
+  double max_slant_m = 0;
+  for (const Measurement* m : ms) max_slant_m = std::max(max_slant_m, m->slant_m);
+  if ((fit.xy_m - centre).norm() > 2 * max_slant_m + spread_major_m)
+    return NotLocalized{"diverged: solution farther from the waypoints than any range", n};
+
+  // Covariance at the solution with the final robust weights.
+  const Eigen::Vector3d q(fit.xy_m.x(), fit.xy_m.y(), p.gd_height_m);
+  Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+  double chi2 = 0, rss = 0, wsum = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
+    const double rho = std::max(diff.norm(), 1e-9);
+    const double r = rho - ms[i]->slant_m;
+    const Eigen::Vector2d j = diff.head<2>() / rho;
+    const double u = r / sig[i];
+    const double w = weight(u, p);
+    H += w / (sig[i] * sig[i]) * j * j.transpose();
+    chi2 += w * u * u;
+    wsum += w;
+    rss += r * r;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> h_eig(H);
+  if (!(h_eig.eigenvalues()(0) > 1e-12 * std::max(1.0, h_eig.eigenvalues()(1))))
+    return NotLocalized{"degenerate geometry: singular normal equations at the solution", n};
+  const double dof = std::max(1.0, wsum - 2);
+  const double scale = std::max(1.0, chi2 / dof);
+  const double sigma_roll = sigma_xy_of(p);
+  Estimate e;
+  e.xy_m = fit.xy_m;
+  e.cov_m2 = scale * H.inverse() + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> cov_eig(e.cov_m2);
+  e.bound_m = std::sqrt(kChi2_2dof_95 * std::max(0.0, cov_eig.eigenvalues()(1)));
+  e.measurements_used = n;
+  e.rms_residual_m = std::sqrt(rss / static_cast<double>(n));
+  std::vector<Measurement> used;
+  used.reserve(n);
+  for (const Measurement* m : ms) used.push_back(*m);
+  e.crb_m = cramer_rao_bound_m(used, fit.xy_m, p);
+  return e;
+}
+
+}  // namespace uavloc::localization

@@ -1,0 +1,61 @@
+#pragma once
+// The UWB air-to-ground link of the paper's section "A2G links and ground error": whether a range
+// is measured at all and how it is biased. Pure; randomness from the caller's Rng.
+//
+// P(LoS) (los_probability): the paper's Table (after Al-Hourani et al. 2014), interpolated linearly
+// in the elevation angle between its rows (20, 26.5, 45, 60, 80 deg; 100 % above 80 deg). Below
+// 20 deg the paper only says links "could be mixed": there we continue the table's 20-deg value
+// with Al-Hourani's sigmoid P(a) = 1 / (1 + A exp(-B (a - A))) scaled to be continuous at 20 deg
+// ((A, B) = (4.88, 0.43), (9.61, 0.16), (12.08, 0.11), (27.23, 0.08) for sub-urban, urban, dense,
+// high-rise), each class capped by the less crowded one (the sigmoids would cross near 0 deg).
+// OPEN: always LoS (an obstacle-free field).
+//
+// A range (RangeModel::measure): dropped with dropout_probability; otherwise LoS with P(LoS).
+// LoS ranges exist up to los_range_m (60), NLoS ones up to nlos_range_m (35). An NLoS range is the
+// true slant plus a positive bias drawn from an exponential of mean nlos_bias_m (the excess path
+// of a diffracted or through-obstacle signal is never negative), plus the instrumental error.
+#include <optional>
+
+#include "uavloc/sim/noise.hpp"
+
+namespace uavloc::sim {
+
+enum class Environment { kOpen, kSuburban, kUrban, kDense, kHighrise };
+
+double los_probability(double elevation_deg, Environment env);
+
+struct RangeModelParams {
+  Environment environment = Environment::kSuburban;
+  double los_range_m = 60;
+  double nlos_range_m = 35;
+  double nlos_bias_m = 0.3;
+  double dropout_probability = 0;
+  double eps_s_m = 0.10;     // instrumental accuracy; 0: exact
+  bool white = false;        // instrumental error a plain Gaussian of sigma eps_s / 2 (no truncation)
+};
+
+struct RangeDraw {
+  double slant_m;  // measured
+  bool los;
+  double bias_m;   // NLoS bias included in slant_m (0 in LoS)
+  double instrumental_m;
+};
+
+enum class RangeLoss { kNone, kDropout, kOutOfRange };
+
+class RangeModel {
+ public:
+  explicit RangeModel(const RangeModelParams& p) : p_(p), uwb_(p.eps_s_m / 2, p.eps_s_m) {}
+  // True slant and elevation; the draws happen in a fixed order (dropout, LoS, bias, error) so
+  // the sequence of random numbers depends only on the calls. nullopt when no range is produced;
+  // `why` (if given) says which.
+  std::optional<RangeDraw> measure(double true_slant_m, double elevation_deg, Rng& rng,
+                                   RangeLoss* why = nullptr) const;
+  const RangeModelParams& params() const { return p_; }
+
+ private:
+  RangeModelParams p_;
+  TruncatedGaussian uwb_;
+};
+
+}  // namespace uavloc::sim
