@@ -1,6 +1,6 @@
 # The simulated field as containers: two "hosts" modelled by networks, joined by a radio link.
 #   drone network:   field-sim (the simulated autopilot + UWB tag), gateway-mavlink, gateway-uwb
-#   station network: survey, localizer, dashboard
+#   station network: survey, two localizer shards, dashboard
 #   radio network:   every DDS participant; DDS runs here only (deploy/compose/dds/container.xml),
 #                    with fixed addresses and unicast discovery, so `docker network disconnect` of
 #                    a drone container from "radio" is the radio link going down.
@@ -98,17 +98,32 @@ services:
       station: {}
       radio: {ipv4_address: 172.30.77.20}
 
-  localizer:
+  # Two localizer shards split the GDs by a stable hash of gd_id; together they cover every GD
+  # exactly once. A SIGKILLed shard comes back (restart: on-failure) and rebuilds from the
+  # gateways' transient-local history.
+  localizer-a:
     <<: *service
-    hostname: localizer
-    restart: on-failure   # a SIGKILLed localizer comes back and rebuilds from transient-local history
-    command: ["uavloc-localizer"]
+    hostname: localizer-a
+    restart: on-failure
+    command: ["uavloc-localizer", "--shard", "0/2"]
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
     networks:
       station: {}
       radio: {ipv4_address: 172.30.77.21}
+
+  localizer-b:
+    <<: *service
+    hostname: localizer-b
+    restart: on-failure
+    command: ["uavloc-localizer", "--shard", "1/2"]
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "uavloc-health", "--kind", "localizer"]
+    networks:
+      station: {}
+      radio: {ipv4_address: 172.30.77.22}
 
   dashboard:
     <<: *service
@@ -119,7 +134,8 @@ services:
       - ${UAVLOC_OUT:-./out}:/out
     depends_on:
       survey: {condition: service_healthy}
-      localizer: {condition: service_healthy}
+      localizer-a: {condition: service_healthy}
+      localizer-b: {condition: service_healthy}
     networks:
       station: {}
       radio: {ipv4_address: 172.30.77.23}

@@ -13,6 +13,7 @@ scenarios: clean, kill-localizer, radio-outage, pause-gateway, late-dashboard
 """
 import argparse
 import json
+import re
 import os
 import subprocess
 import sys
@@ -58,8 +59,8 @@ def wait_for_measurements(compose, at_least, timeout_s=180):
         try:
             snap = json.loads(r.stdout)
             for s in snap.get("services", []):
-                if s.get("kind") == "localizer" and s["counters"].get("measurements", 0) >= at_least:
-                    return snap
+                if s.get("kind") == "localizer" and s["counters"].get("measurements", 0) >= at_least / 2:
+                    return snap  # one shard has about half of the GDs
         except ValueError:
             pass
         time.sleep(1)
@@ -86,14 +87,15 @@ def main():
     compose = Compose(args.compose, project, env)
     failures = []
     try:
-        services = ["field-sim", "gateway-mavlink", "gateway-uwb", "survey", "localizer", "dashboard"]
+        services = ["field-sim", "gateway-mavlink", "gateway-uwb", "survey", "localizer-a", "localizer-b",
+                    "dashboard"]
         if args.scenario == "late-dashboard":
             services.remove("dashboard")
         compose.run("up", "-d", *services)
 
         if args.scenario == "kill-localizer":
             wait_for_measurements(compose, 1500)
-            cid = compose.container("localizer")
+            cid = compose.container("localizer-a")
             # SIGKILL from the host, as a crash (the OOM killer, a segfault): `docker kill` would
             # count as a manual stop, which restart policies ignore.
             pid = int(docker("inspect", "-f", "{{.State.Pid}}", cid))
@@ -148,7 +150,11 @@ def main():
                     failures.append(f"{gd['gd_id']} not localized ({est.get('status')})")
             counters = {s.get("kind"): s.get("counters", {}) for s in report["services"]}
             pub = counters.get("gateway-uwb", {}).get("published")
-            got = counters.get("localizer", {}).get("ranges")
+            # Each shard counts the ranges of its own GDs; together they must have them all.
+            shards = [s for s in report["services"] if s.get("kind") == "localizer"]
+            got = sum(s["counters"].get("ranges", 0) for s in shards) if len(shards) == 2 else None
+            if len(shards) != 2:
+                failures.append(f"{len(shards)} localizer shards in the report, expected 2")
             print(f"ranges published {pub}, received by the localizer {got}; measurements used {n_total}")
             if pub is not None and got is not None and pub != got:
                 failures.append(f"RangeSamples lost: published {pub}, localizer received {got}")
@@ -162,7 +168,7 @@ def main():
             elif pub is None or got is None:
                 failures.append("no ServiceHealth counters from gateway-uwb or localizer in the report")
             else:
-                sent = int(emitted[-1].split(",")[-1].split()[0])
+                sent = int(re.search(r"(\d+) ranges", emitted[-1]).group(1))
                 if args.scenario == "pause-gateway":
                     # A paused gateway reads nothing: the tag's output backs up and overflows, as a
                     # UART does on a stalled host. Those ranges never enter DDS; everything the
