@@ -1,6 +1,6 @@
 #pragma once
 // The paper's six algorithms (Bettisorbelli et al.; the reading of
-// /work/shared/reference/algorithms.md), each a pure function like lsq().
+// the project brief's reference/algorithms.md), each a pure function like lsq().
 //
 // Shared contract:
 // - Usable measurements: finite waypoint and slant, ground distance >= d_min. Measurements are
