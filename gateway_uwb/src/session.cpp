@@ -247,16 +247,16 @@ double default_latency_ms(Mode mode, int baud, double poll_hz) {
   const double ms_per_byte = 10.0 * 1000.0 / std::max(baud, 1);
   constexpr double kLeMs = 3.0;               // le_us=3082 in PANS's les output
   constexpr double kLecLineBytes = 150;       // 4 anchors + POS + CRLF
-  constexpr double kLocGetBytes = 2 + 101;    // request + 4-anchor response
-  constexpr double kEpochMs = 100;            // PANS default update rate 10 Hz
+  constexpr double kLocGetRequestBytes = 2;   // 0C 00
   switch (mode) {
     case Mode::kShell: return kLeMs + kLecLineBytes * ms_per_byte;
     case Mode::kLines: return 24 * ms_per_byte;
     case Mode::kTlv:
-    case Mode::kAuto: {
-      const double poll_ms = poll_hz > 0 ? 1000.0 / poll_hz : kEpochMs;
-      return std::min(poll_ms, kEpochMs) / 2 + kLeMs + kLocGetBytes * ms_per_byte;
-    }
+    case Mode::kAuto:
+      // The epoch's age at the poll is taken out by TlvSession's stamping (between two requests);
+      // what remains is the location engine and the request's transfer.
+      (void)poll_hz;
+      return kLeMs + kLocGetRequestBytes * ms_per_byte;
   }
   return 0;
 }
@@ -278,6 +278,7 @@ void TlvSession::start(int64_t now_ns) {
 
 void TlvSession::send_request(int64_t now_ns) {
   outstanding_ = true;
+  prev_sent_ns_ = sent_ns_;
   sent_ns_ = now_ns;
   next_poll_ns_ = now_ns + ms_to_ns(opt_.poll_period);
   ++stats_.tlv_requests;
@@ -316,7 +317,20 @@ void TlvSession::on_response(const tlv::Response& r, int64_t arrival_ns) {
   stats_.rejected += r.rejected;
   ++stats_.epochs;
   stats_.ranges += r.epoch.ranges.size();
-  if (sink_ && !stopped_) sink_(r.epoch, arrival_ns);
+  if (sink_ && !stopped_) sink_(r.epoch, epoch_time_ns(arrival_ns));
+}
+
+// The module answers dwm_loc_get with its latest epoch, which may be up to one epoch old: stamping
+// it on arrival puts every range late by that age (at 10 m/s, up to a metre along the track). New
+// data in this answer means the epoch completed after the previous request was served and before
+// this one was: stamp the middle of that interval. After a gap (timeouts, errors) the interval is
+// capped at one poll period.
+int64_t TlvSession::epoch_time_ns(int64_t arrival_ns) const {
+  const int64_t period = ms_to_ns(opt_.poll_period);
+  if (prev_sent_ns_ <= 0 || sent_ns_ - prev_sent_ns_ > 2 * period) {
+    return std::min(arrival_ns, sent_ns_ - period / 2);
+  }
+  return std::min(arrival_ns, prev_sent_ns_ + (sent_ns_ - prev_sent_ns_) / 2);
 }
 
 void TlvSession::on_bytes(std::string_view bytes, int64_t arrival_ns) {

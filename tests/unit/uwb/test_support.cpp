@@ -116,10 +116,9 @@ TEST(StreamStats, StatusCodesAreCountedByCode) {
 TEST(DefaultLatency, FollowsTheModeTheBaudAndThePollRate) {
   // shell: 3 ms LE + 150 bytes at 11520 bytes/s.
   EXPECT_NEAR(default_latency_ms(Mode::kShell, 115200, 20), 3.0 + 150 * 10000.0 / 115200, 1e-9);
-  // tlv at 20 Hz: half the 50 ms period + 3 ms + 103 bytes.
-  EXPECT_NEAR(default_latency_ms(Mode::kTlv, 115200, 20), 25.0 + 3.0 + 103 * 10000.0 / 115200, 1e-9);
-  // Polling slower than PANS's 10 Hz epochs does not make the data older than an epoch.
-  EXPECT_NEAR(default_latency_ms(Mode::kTlv, 115200, 2), 50.0 + 3.0 + 103 * 10000.0 / 115200, 1e-9);
+  // tlv: 3 ms + the 2-byte request; the poll rate does not enter (TlvSession stamps the epoch).
+  EXPECT_NEAR(default_latency_ms(Mode::kTlv, 115200, 20), 3.0 + 2 * 10000.0 / 115200, 1e-9);
+  EXPECT_NEAR(default_latency_ms(Mode::kTlv, 115200, 2), 3.0 + 2 * 10000.0 / 115200, 1e-9);
   EXPECT_GT(default_latency_ms(Mode::kShell, 9600, 20), default_latency_ms(Mode::kShell, 115200, 20));
 }
 

@@ -200,6 +200,7 @@ class TlvSession final : public Session {
  private:
   void send_request(int64_t now_ns);
   void on_response(const tlv::Response& r, int64_t arrival_ns);
+  int64_t epoch_time_ns(int64_t arrival_ns) const;
   void account_errors(int64_t now_ns);
 
   int fd_;
@@ -215,6 +216,7 @@ class TlvSession final : public Session {
   bool stopped_ = false;
   int consecutive_timeouts_ = 0;
   int64_t sent_ns_ = 0;
+  int64_t prev_sent_ns_ = 0;  // the request before sent_ns_ (0: none)
   int64_t next_poll_ns_ = 0;
   int64_t last_shell_exit_ns_ = 0;
 };
@@ -253,9 +255,9 @@ std::unique_ptr<Session> make_session(Mode mode, int fd, const SessionOptions& o
 // (10 bits per byte at `baud`, 8N1):
 //   shell: the location engine's solve (le_us ~3 ms in PANS output) + a 4-anchor lec line with POS
 //          (~150 bytes: 13.0 ms at 115200); lec is printed as soon as the epoch is solved.
-//   tlv:   + half the effective poll period (responses are polled asynchronously to PANS's 10 Hz
-//          epochs; with repeats dropped an epoch is first seen on average min(poll, 100 ms)/2 after
-//          it was solved) + dwm_loc_get's 2-byte request and 101-byte 4-anchor response (8.9 ms).
+//   tlv:   the location engine + dwm_loc_get's 2-byte request. The epoch's age when polled (up to
+//          one epoch: the module answers with its latest) is not a constant: TlvSession stamps new
+//          data between the request that first returned it and the one before.
 //   lines: the transfer of a ~24-byte line (2.1 ms); nothing is known of the board's own delay.
 //   auto:  as tlv (what the probe picks on a PANS module).
 double default_latency_ms(Mode mode, int baud, double poll_hz);
