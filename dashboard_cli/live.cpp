@@ -20,18 +20,9 @@ constexpr const char* kYellow = "33";
 constexpr const char* kCyan = "36";
 constexpr const char* kReverse = "7";
 
-std::string clean(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) c = '?';
-  }
-  return out;
-}
-
 // At most `width` visible characters of plain text; a cut string ends in '~'.
 std::string cut(std::string_view s, size_t width) {
-  std::string c = clean(s);
+  std::string c = printable(s);
   if (visible_width(c) <= width) return c;
   if (width == 0) return {};
   std::string out;

@@ -10,19 +10,9 @@ namespace uavloc::dashboard {
 
 namespace {
 
-// Control characters would break the layout: shown as '?'.
-std::string clean(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) c = '?';
-  }
-  return out;
-}
-
 // At most `width` bytes; a cut string ends in '~' and never splits a UTF-8 sequence.
 std::string cut(std::string_view s, size_t width) {
-  std::string c = clean(s);
+  std::string c = printable(s);
   if (c.size() <= width) return c;
   if (width == 0) return {};
   size_t n = width - 1;
@@ -80,6 +70,15 @@ std::string gd_row(const std::string& id, const std::string cols[6], const std::
 }
 
 }  // namespace
+
+std::string printable(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) c = '?';
+  }
+  return out;
+}
 
 std::string format_utc(int64_t stamp_ns) {
   if (stamp_ns == 0) return "-";

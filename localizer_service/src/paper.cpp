@@ -15,8 +15,12 @@
 #include "uavloc/localization/lsq.hpp"
 #include "uavloc/runtime/clock.hpp"
 
+#include "fit_common.hpp"
+
 namespace uavloc::localization {
 namespace {
+
+using namespace detail;
 
 using Ms = std::vector<const Measurement*>;
 using Vec2 = Eigen::Vector2d;
@@ -28,13 +32,6 @@ constexpr double kSegmentHeading_m = 3.0;   // the line is fixed once a waypoint
 constexpr double kMinTriangleAngle_rad = 2.0 * kPi / 180;  // below: a degenerate triple
 constexpr double kCloseWindowFactor = 3.0;  // fallback window: 3 tau
 constexpr double kOmniTriangle_rad = 10.0 * kPi / 180;  // OMNI's triple: no flatter triangle
-
-template <class... A>
-std::string format(const char* fmt, A... args) {
-  char buf[128];  // PositionEstimate.reason is a string<127>
-  std::snprintf(buf, sizeof buf, fmt, args...);
-  return buf;
-}
 
 Vec2 xy(const Measurement* m) { return m->waypoint_m.head<2>(); }
 

@@ -9,19 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "fit_common.hpp"
+
 namespace uavloc::localization {
 namespace {
 
-constexpr double kChi2_2dof_95 = 5.991;
-constexpr double kChi2_1dof_997 = 9.0;
-constexpr double kDistinctMinimum_m = 0.5;
-
-template <class... A>
-std::string format(const char* fmt, A... args) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, fmt, args...);
-  return buf;
-}
+using namespace detail;
 
 using Ms = std::vector<const Measurement*>;
 

@@ -13,6 +13,7 @@
 // Unknown numbers print as "-"; a number too wide for its column switches to %g; text too long for
 // its column is cut and ends in "~".
 #include <string>
+#include <string_view>
 
 #include "uavloc/dashboard/snapshot.hpp"
 
@@ -22,6 +23,9 @@ inline constexpr size_t kTableWidth = 100;
 
 // The table of a finalized snapshot, each line ending in '\n'.
 std::string render_table(const Snapshot& s, const std::string& primary);
+
+// s with control characters (which would break a terminal layout) replaced by '?'.
+std::string printable(std::string_view s);
 
 // "2023-11-14T22:13:20.123Z" (UTC, milliseconds); "-" for 0.
 std::string format_utc(int64_t stamp_ns);
