@@ -40,7 +40,7 @@ services:
       - sh
       - -c
       - |
-        uavloc-field-sim --seed "$${UAVLOC_SEED:-1}" --speed "$${UAVLOC_SPEED:-4}" --start-timeout 300 \
+        uavloc-field-sim --seed "$${UAVLOC_SEED:-1}" --speed "$${UAVLOC_SPEED:-4}" --start-timeout 300 --uwb-mode shell \
           --mavlink-url udpout://gateway-mavlink:14550 --uwb-link /run/uwb0 & sim=$$!
         trap 'kill -TERM $$sim' TERM INT
         while [ ! -e /run/uwb0 ] && kill -0 $$sim 2>/dev/null; do sleep 0.1; done
@@ -72,13 +72,15 @@ services:
     <<: *service
     hostname: gateway-uwb
     restart: on-failure
-    # socat makes the local serial device (a pty) and connects it to the simulated tag.
+    # socat makes the local serial device (a pty) and connects it to the simulated tag. Shell mode:
+    # the tag streams every epoch, so "every range the tag emitted arrives" is exact; TLV polling
+    # (auto's choice when the probe is answered in time) sees only the epochs it polls.
     command:
       - sh
       - -c
       - |
         socat pty,link=/run/uwb0,raw,echo=0 tcp:field-sim:4001,forever,interval=0.5 &
-        exec uavloc-gateway-uwb --device /run/uwb0
+        exec uavloc-gateway-uwb --device /run/uwb0 --mode shell
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "gateway-uwb", "--allow-degraded"]
