@@ -8,6 +8,8 @@ add_library(uavloc_localization STATIC
   src/lsq.cpp
   src/paper.cpp
   src/robust.cpp
+  src/drift.cpp
+  src/error_model.cpp
   src/time_offset.cpp
   src/shard.cpp)
 # The runtime's include directory is used for uavloc/runtime/clock.hpp only (header-only): linking
@@ -16,7 +18,11 @@ target_include_directories(uavloc_localization
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/services/include)
 target_link_libraries(uavloc_localization PUBLIC Eigen3::Eigen)
 
+# The config -> parameters mapping, shared with the offline accuracy study (tests/bench).
+add_library(uavloc_localizer_config STATIC src/params.cpp)
+target_link_libraries(uavloc_localizer_config PUBLIC uavloc_localization uavloc_runtime)
+
 add_executable(uavloc-localizer main.cpp)
-target_link_libraries(uavloc-localizer PRIVATE uavloc_localization uavloc_runtime)
+target_link_libraries(uavloc-localizer PRIVATE uavloc_localizer_config)
 set_target_properties(uavloc-localizer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS uavloc-localizer RUNTIME DESTINATION bin)

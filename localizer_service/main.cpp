@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "uavloc/localization/localizer.hpp"
+#include "uavloc/localizer_config/params.hpp"
 #include "uavloc/localization/shard.hpp"
 #include "uavloc/runtime/service.hpp"
 
@@ -25,11 +26,8 @@ namespace loc = uavloc::localization;
 constexpr const char* kKind = "localizer";
 
 struct Options {
-  std::vector<std::string> algorithms;  // empty: localizer.algorithms of the config, else all
-  std::optional<double> range_latency_ms;  // unset: localizer.range_latency_ms
-  double pending_timeout_s = 5;
+  loc::ParamOverrides params;
   std::string shard = "0/1";
-  bool apply_time_offset = false;
 };
 
 // Bias of the signed time-offset counter (ServiceHealth counters are unsigned): value - 1e6 is the
@@ -92,48 +90,6 @@ std::string algorithm_help() {
   return s;
 }
 
-loc::LocalizerParams params_of(const uavloc::config::StationConfig& cfg, const Options& opt) {
-  const auto& l = cfg.localizer();
-  loc::LocalizerParams p;
-  p.association.latency_s = opt.range_latency_ms.value_or(l.range_latency_ms()) * 1e-3;
-  if (p.association.latency_s < 0)
-    throw std::invalid_argument("localizer.range_latency_ms must not be negative");
-  p.association.max_pose_gap_s = l.max_pose_gap_s();
-  p.association.pose_buffer_s = l.pose_buffer_s();
-  p.association.pending_timeout_s = opt.pending_timeout_s;
-  p.algorithm.min_ground_distance_m = l.min_ground_distance_m();
-  p.algorithm.eps_s_m = cfg.error_model().eps_s_m();
-  p.algorithm.gamma_d_m = uavloc::config::gamma_d_m(cfg);  // until MissionState says otherwise
-  p.algorithm.gamma_h_m = uavloc::config::gamma_h_m(cfg);
-  p.algorithm.target_ground_m = l.target_ground_distance_m();
-  p.algorithm.ground_tolerance_m = l.ground_tolerance_m();
-  p.algorithm.min_angle_deg = l.min_angle_deg();
-  if (l.robust_loss() != "huber" && l.robust_loss() != "cauchy")
-    throw std::invalid_argument("localizer.robust_loss '" + l.robust_loss() +
-                                "': expected \"huber\" or \"cauchy\"");
-  p.algorithm.robust_huber = l.robust_loss() == "huber";
-  p.algorithm.robust_loss_scale = l.robust_loss_scale();
-  p.algorithm.robust_min_d_over_h = l.robust_min_d_over_h();
-  if (!(p.algorithm.target_ground_m > 0) || !(p.algorithm.ground_tolerance_m > 0) ||
-      !(p.algorithm.robust_loss_scale > 0) || p.algorithm.min_angle_deg < 0 ||
-      p.algorithm.min_angle_deg > 60)
-    throw std::invalid_argument("localizer: target_ground_distance_m, ground_tolerance_m and "
-                                "robust_loss_scale must be > 0, min_angle_deg in [0, 60]");
-  p.provisional_period_s = l.provisional_period_s();
-  p.final_grace_s = l.final_grace_s();
-  p.algorithms = opt.algorithms;
-  if (p.algorithms.empty()) p.algorithms.assign(l.algorithms().begin(), l.algorithms().end());
-  if (p.algorithms.empty())
-    for (const auto& a : loc::algorithms()) p.algorithms.emplace_back(a.name);
-  for (const auto& a : p.algorithms)
-    if (!loc::find_algorithm(a))
-      throw std::invalid_argument("unknown algorithm '" + a + "' (localizer.algorithms)");
-  p.estimate_time_offset = true;
-  p.apply_time_offset = opt.apply_time_offset || l.apply_time_offset();
-  p.time_offset_search_s = l.time_offset_search_s();
-  return p;
-}
-
 int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::ShutdownSignal& shutdown) {
   uavloc::setup_logging(common.log_level, kKind);
   const auto cfg = uavloc::config::load(common.config_path);
@@ -141,13 +97,14 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   std::string shard_error;
   const auto shard = loc::parse_shard(opt.shard, &shard_error);
   if (!shard) throw std::invalid_argument(shard_error);
-  std::vector<loc::GroundDeviceInfo> gds;
-  for (const auto& g : cfg.gd())
-    if (shard->owns(g.id())) gds.push_back({g.id(), uavloc::config::gd_height_m(cfg, g)});
-  if (gds.empty())
+  // Every GD is known to every shard (the others' ranges feed the drone's drift estimate); the
+  // shard publishes its own.
+  std::vector<loc::GroundDeviceInfo> gds = loc::ground_devices(cfg, [](const std::string&) { return true; });
+  for (auto& g : gds) g.owned = shard->owns(g.id);
+  if (std::none_of(gds.begin(), gds.end(), [](const loc::GroundDeviceInfo& g) { return g.owned; }))
     throw std::invalid_argument("shard " + opt.shard + " owns none of the config's " +
                                 std::to_string(cfg.gd_size()) + " GDs (use fewer shards)");
-  const loc::LocalizerParams params = params_of(cfg, opt);
+  const loc::LocalizerParams params = loc::params_from_config(cfg, opt.params);
   loc::Localizer localizer(gds, params, uavloc::SystemClock::instance());
 
   uavloc::Service svc(kKind, common, cfg, shutdown);
@@ -170,6 +127,8 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   auto& c_offset = health.counter("uwb_offset_us_plus_1e6");
   auto& c_offset_gds = health.counter("uwb_offset_gds");
   auto& c_offset_applied = health.counter("uwb_offset_applied");
+  auto& c_drift_gds = health.counter("drift_gds");
+  auto& c_drift_fixes = health.counter("drift_takeoff_fixes");
   c_offset = kOffsetBias_us;
   c_offset_applied = params.apply_time_offset ? 1 : 0;
   uint64_t other_shard = 0;
@@ -219,6 +178,24 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
                      params.apply_time_offset ? "applied" : "not applied");
       }
     }
+    if (finalized && !offset_logged) {
+      if (const auto& d = localizer.drift()) {
+        size_t knots = 0;
+        double max_m = 0;
+        for (const auto& [id, dd] : d->drones) {
+          knots += dd.knots.size();
+          for (const auto& k : dd.knots) max_m = std::max(max_m, k.norm());
+        }
+        spdlog::info("GPS drift: estimated jointly from {} GDs, {} measurements and {} takeoff fixes "
+                     "({} knots, largest {:.2f} m, slant residuals {:.3f} m RMS, {} iterations)",
+                     d->gds.size(), d->measurements, d->fixes, knots, max_m, d->rms_residual_m,
+                     d->iterations);
+      } else if (params.drift.correlation_s > 0) {
+        spdlog::info("GPS drift: not estimated (needs robust and {} localizable GDs)", params.drift.min_gds);
+      }
+    }
+    c_drift_fixes = localizer.drift() ? localizer.drift()->fixes : 0;
+    c_drift_gds = localizer.drift() ? localizer.drift()->gds.size() : 0;
     offset_logged = finalized;
     for (size_t i = 0; i < loc::kRejectReasonCount; ++i) *c_rejected[i] = st.rejected[i];
   };
@@ -235,10 +212,7 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
     ranges.reader.take(
         [&](const dds::Sample<uavloc_RangeSample>& s) {
           if (!s.info.valid_data) return;
-          if (!shard->owns(s.data.gd_id)) {
-            ++other_shard;  // another shard's GD: not an association failure
-            return;
-          }
+          if (!shard->owns(s.data.gd_id)) ++other_shard;  // used for the drift, not published
           localizer.add_range(to_range(s.data));
         },
         range_rc.handle());
@@ -282,13 +256,18 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
 
   std::string names;
   for (const auto& a : params.algorithms) names += (names.empty() ? "" : ",") + a;
-  spdlog::info("localizing {} GDs (shard {}) with {} (d_min {:.1f} m, d {:.1f} +- {:.1f} m, beta "
-               "{:.0f} deg, max pose gap {:.2f} s, range latency {:.1f} ms, time offset {})",
-               gds.size(), opt.shard, names, params.algorithm.min_ground_distance_m,
+  const auto owned = std::count_if(gds.begin(), gds.end(), [](const loc::GroundDeviceInfo& g) { return g.owned; });
+  spdlog::info("localizing {} of {} GDs (shard {}) with {} (d_min {:.1f} m, d {:.1f} +- {:.1f} m, beta "
+               "{:.0f} deg, max pose gap {:.2f} s, range latency {:.1f} ms, time offset {}, drift {})",
+               owned, gds.size(), opt.shard, names, params.algorithm.min_ground_distance_m,
                params.algorithm.target_ground_m, params.algorithm.ground_tolerance_m,
                params.algorithm.min_angle_deg, params.association.max_pose_gap_s,
                params.association.latency_s * 1e3,
-               params.apply_time_offset ? "estimated and applied" : "estimated, not applied");
+               params.apply_time_offset ? "estimated and applied" : "estimated, not applied",
+               params.drift.correlation_s > 0
+                   ? fmt::format("Gauss-Markov {:.0f} s{}", params.drift.correlation_s,
+                                 params.takeoff_at_home ? ", takeoff at HOME" : "")
+                   : std::string("off (white)"));
   return svc.run();
 }
 
@@ -309,13 +288,13 @@ int main(int argc, char** argv) {
   Options opt;
   std::vector<std::string> names;
   for (const auto& a : loc::algorithms()) names.emplace_back(a.name);
-  app.add_option("--algorithms,--algorithm", opt.algorithms,
+  app.add_option("--algorithms,--algorithm", opt.params.algorithms,
                  algorithm_help() + "\nDefault: localizer.algorithms of the config, else all of "
                                     "them (the dashboard's default --primary is lsq; the demo's "
                                     "best is robust)")
       ->delimiter(',')
       ->check(CLI::IsMember(names));
-  app.add_option("--range-latency-ms", opt.range_latency_ms,
+  app.add_option("--range-latency-ms", opt.params.range_latency_ms,
                  "Extra latency subtracted from RangeSample stamps before the pose lookup (the "
                  "gateway already subtracts drone.uwb_latency_ms). Default: "
                  "localizer.range_latency_ms (0)")
@@ -324,11 +303,17 @@ int main(int argc, char** argv) {
                  "k/N: localize only the GDs whose stable hash (FNV-1a of gd_id) is k mod N, "
                  "0 <= k < N; N localizers with 0/N .. N-1/N cover every GD exactly once")
       ->capture_default_str();
-  app.add_flag("--apply-time-offset", opt.apply_time_offset,
+  app.add_flag("--apply-time-offset", opt.params.apply_time_offset,
                "Apply the UWB-to-pose time offset estimated from the data (re-times every "
                "measurement by it; it is always estimated and reported in ServiceHealth as "
                "uwb_offset_us_plus_1e6 = offset_us + 1000000). Also localizer.apply_time_offset");
-  app.add_option("--pending-timeout-s", opt.pending_timeout_s,
+  app.add_option("--time-scale", opt.params.time_scale,
+                 "How many times faster than the station clock the flight runs: 1 in the field, "
+                 "X behind uavloc-field-sim --speed X. The GPS drift model's correlation time and "
+                 "knot spacing (localizer.drift_*) are in flight seconds and divided by it")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--pending-timeout-s", opt.params.pending_timeout_s,
                  "How long a range newer than the drone's newest pose waits for a pose before it "
                  "is rejected (rejected_no_pose)")
       ->check(CLI::PositiveNumber)

@@ -1,7 +1,10 @@
 #include "uavloc/localization/localizer.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
+
+#include "uavloc/localization/robust.hpp"
 
 namespace uavloc::localization {
 namespace {
@@ -39,6 +42,9 @@ Localizer::Localizer(std::vector<GroundDeviceInfo> gds, LocalizerParams params, 
     if (std::find(algorithms_.begin(), algorithms_.end(), a) == algorithms_.end())
       algorithms_.push_back(a);  // named twice: run once
   }
+  drift_enabled_ = params_.drift.correlation_s > 0 &&
+                   std::find(algorithms_.begin(), algorithms_.end(), find_algorithm("robust")) !=
+                       algorithms_.end();
   for (auto& g : gds) {
     Gd gd;
     gd.info = g;
@@ -52,9 +58,24 @@ void Localizer::add(Measurement m) {
   it->second.measurements.push_back(std::move(m));
   it->second.dirty = true;
   it->second.sorted = false;
+  drift_dirty_ = true;
 }
 
 void Localizer::add_pose(const std::string& drone_id, const Pose& pose) {
+  if (params_.takeoff_at_home && pose.usable) {
+    Takeoff& t = takeoffs_[drone_id];
+    if (pose.enu_m.z() > params_.takeoff_airborne_z_m &&
+        (!t.first_airborne_ns || pose.stamp_ns < *t.first_airborne_ns)) {
+      t.first_airborne_ns = pose.stamp_ns;
+      t.ground.erase(t.ground.lower_bound(pose.stamp_ns), t.ground.end());
+    } else if (pose.enu_m.z() < params_.takeoff_ground_z_m &&
+               (!t.first_airborne_ns || pose.stamp_ns < *t.first_airborne_ns)) {
+      t.ground[pose.stamp_ns] = pose.enu_m.head<2>();
+      constexpr size_t kKeep = 1000;  // the latest ones are the ones that matter
+      if (t.ground.size() > kKeep) t.ground.erase(t.ground.begin());
+      drift_dirty_ = true;
+    }
+  }
   for (Measurement& m : associator_.add_pose(drone_id, pose)) add(std::move(m));
 }
 
@@ -90,24 +111,69 @@ void Localizer::sort(Gd& gd) const {
   gd.sorted = true;
 }
 
-Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
-  if (gd.measurements.empty()) return NotLocalized{"no measurements", 0};
-  AlgorithmParams ap = params_.algorithm;
-  ap.gd_height_m = gd.info.height_m;
-  std::vector<Measurement> sorted;
+std::span<const Measurement> Localizer::prepared(const Gd& gd, std::vector<Measurement>& storage) const {
   std::span<const Measurement> ms = gd.measurements;
   if (!gd.sorted) {  // estimate() on demand between polls
-    sorted.assign(gd.measurements.begin(), gd.measurements.end());
-    std::sort(sorted.begin(), sorted.end(), canonical_less);
-    ms = sorted;
+    storage.assign(gd.measurements.begin(), gd.measurements.end());
+    std::sort(storage.begin(), storage.end(), canonical_less);
+    ms = storage;
   }
   if (params_.apply_time_offset && time_offset_ && time_offset_->offset_s != 0) {
     std::vector<Measurement> shifted;
     shifted.reserve(ms.size());
-    for (const Measurement& m : ms) shifted.push_back(retimed(m, time_offset_->offset_s, ap.gd_height_m));
-    return a.fn(shifted, ap);
+    for (const Measurement& m : ms) shifted.push_back(retimed(m, time_offset_->offset_s, gd.info.height_m));
+    storage = std::move(shifted);
+    ms = storage;
+  }
+  return ms;
+}
+
+Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
+  if (gd.measurements.empty()) return NotLocalized{"no measurements", 0};
+  AlgorithmParams ap = params_.algorithm;
+  ap.gd_height_m = gd.info.height_m;
+  std::vector<Measurement> storage;
+  const std::span<const Measurement> ms = prepared(gd, storage);
+  if (a.fn == &robust && drift_) {
+    const auto it = drift_->gds.find(gd.info.id);
+    if (it != drift_->gds.end()) {
+      std::vector<Measurement> corrected;
+      corrected.reserve(ms.size());
+      for (const Measurement& m : ms) corrected.push_back(drift_->corrected(m, ap.gd_height_m));
+      ap.drift_corrected = true;
+      ap.drift_sigma_xy_m = drift_->sigma_lin_m;
+      ap.drift_cov_m2 = it->second.common_cov_m2;
+      ap.drift_crb_m = std::sqrt(it->second.marginal_cov_m2.trace());
+      return a.fn(corrected, ap);
+    }
   }
   return a.fn(ms, ap);
+}
+
+std::vector<DriftFix> Localizer::takeoff_fixes() const {
+  std::vector<DriftFix> out;
+  for (const auto& [id, t] : takeoffs_) {
+    if (!t.first_airborne_ns || t.ground.empty()) continue;
+    const auto& [stamp, xy] = *t.ground.rbegin();  // HOME is the ENU origin
+    out.push_back({id, stamp, xy, params_.takeoff_sigma_m});
+  }
+  return out;
+}
+
+void Localizer::update_drift() {
+  drift_dirty_ = false;
+  drift_computed_ns_ = clock_.now_ns();
+  if (!drift_enabled_) return;
+  std::vector<std::vector<Measurement>> storage(gds_.size());
+  std::vector<GdMeasurementsRef> in;
+  size_t i = 0;
+  for (auto& [id, gd] : gds_) {
+    sort(gd);
+    AlgorithmParams ap = params_.algorithm;
+    ap.gd_height_m = gd.info.height_m;
+    in.push_back({id, prepared(gd, storage[i++]), ap});
+  }
+  drift_ = estimate_drift(in, params_.drift, takeoff_fixes());
 }
 
 void Localizer::update_time_offset() {
@@ -158,11 +224,16 @@ std::vector<EstimateUpdate> Localizer::poll() {
   if (mission_done_ && !finalized_ && now >= final_due_ns_) {
     finalized_ = true;
     update_time_offset();
-    for (auto& [id, gd] : gds_) compute(gd, now, out);
+    update_drift();
+    for (auto& [id, gd] : gds_)
+      if (gd.info.owned) compute(gd, now, out);
     return out;
   }
   const int64_t period_ns = s_to_ns(params_.provisional_period_s);
+  if (drift_enabled_ && drift_dirty_ && (!drift_computed_ns_ || now - *drift_computed_ns_ >= period_ns))
+    update_drift();
   for (auto& [id, gd] : gds_) {
+    if (!gd.info.owned) continue;
     const bool due = !gd.last_computed_ns || now - *gd.last_computed_ns >= period_ns;
     if (!gd.announced || (gd.dirty && due)) compute(gd, now, out);
   }

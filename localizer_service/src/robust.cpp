@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fit_common.hpp"
+#include "uavloc/localization/error_model.hpp"
 
 namespace uavloc::localization {
 namespace {
@@ -17,8 +18,6 @@ namespace {
 using namespace detail;
 
 using Ms = std::vector<const Measurement*>;
-
-double sigma_xy_of(const AlgorithmParams& p) { return p.gamma_d_m / std::sqrt(-2.0 * std::log(0.05)); }
 
 // rho(u) of the robust loss on a whitened residual u, and its IRLS weight rho'(u) / u.
 double loss(double u, const AlgorithmParams& p) {
@@ -38,26 +37,30 @@ struct Fit {
   bool converged = false;
 };
 
-double total_loss(const Ms& ms, const std::vector<double>& sig, const Eigen::Vector3d& q,
-                  const AlgorithmParams& p) {
+// Per measurement: its sigma and its slant less the NLoS bias expected (range_error()).
+struct Model {
+  std::vector<double> sig, slant;
+};
+
+double total_loss(const Ms& ms, const Model& md, const Eigen::Vector3d& q, const AlgorithmParams& p) {
   double c = 0;
   for (size_t i = 0; i < ms.size(); ++i)
-    c += loss(((ms[i]->waypoint_m - q).norm() - ms[i]->slant_m) / sig[i], p);
+    c += loss(((ms[i]->waypoint_m - q).norm() - md.slant[i]) / md.sig[i], p);
   return c;
 }
 
 // Iteratively reweighted Gauss-Newton with step halving on the robust cost.
-Fit irls(const Ms& ms, const std::vector<double>& sig, const Eigen::Vector2d& start,
-         const AlgorithmParams& p) {
+Fit irls(const Ms& ms, const Model& md, const Eigen::Vector2d& start, const AlgorithmParams& p) {
+  const std::vector<double>& sig = md.sig;
   Eigen::Vector3d q(start.x(), start.y(), p.gd_height_m);
-  Fit out{start, total_loss(ms, sig, q, p), false};
+  Fit out{start, total_loss(ms, md, q, p), false};
   for (int it = 0; it < 2 * p.max_iterations; ++it) {
     Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     for (size_t i = 0; i < ms.size(); ++i) {
       const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
       const double rho = std::max(diff.norm(), 1e-9);
-      const double r = rho - ms[i]->slant_m;
+      const double r = rho - md.slant[i];
       const Eigen::Vector2d j = diff.head<2>() / rho;
       const double w = weight(r / sig[i], p) / (sig[i] * sig[i]);
       H += w * j * j.transpose();
@@ -72,7 +75,7 @@ Fit irls(const Ms& ms, const std::vector<double>& sig, const Eigen::Vector2d& st
     double c1 = c0;
     for (int k = 0; k < 30; ++k, alpha /= 2) {
       next.head<2>() = q.head<2>() + alpha * step;
-      c1 = total_loss(ms, sig, next, p);
+      c1 = total_loss(ms, md, next, p);
       if (c1 <= c0) {
         decreased = true;
         break;
@@ -97,12 +100,38 @@ Fit irls(const Ms& ms, const std::vector<double>& sig, const Eigen::Vector2d& st
 
 }  // namespace
 
+double rolling_sigma_m(const AlgorithmParams& p) { return p.gamma_d_m / std::sqrt(-2.0 * std::log(0.05)); }
+
+bool robust_usable(const Measurement& m, const AlgorithmParams& p) {
+  if (!m.waypoint_m.allFinite() || !std::isfinite(m.slant_m) || m.slant_m <= 0 ||
+      !std::isfinite(m.ground_m))
+    return false;
+  return m.ground_m >= p.min_ground_distance_m &&
+         m.ground_m >= p.robust_min_d_over_h * std::abs(m.waypoint_m.z() - p.gd_height_m);
+}
+
+RangeError range_error(const Measurement& m, const AlgorithmParams& p) {
+  RangeError e;
+  if (p.environment != Environment::kOpen && p.nlos_bias_m > 0) {
+    const double dz = std::abs(m.waypoint_m.z() - p.gd_height_m);
+    const double elevation_deg = std::atan2(dz, std::max(m.ground_m, 1e-9)) * 180.0 / M_PI;
+    // NLoS ranges exist up to nlos_range_m: a longer one is LoS unless its bias made it longer.
+    const double beyond = std::max(0.0, m.slant_m - p.nlos_range_m);
+    e.nlos_probability = (1 - los_probability(elevation_deg, p.environment)) * std::exp(-beyond / p.nlos_bias_m);
+    const double q = e.nlos_probability, mu = p.nlos_bias_m;
+    e.bias_m = q * mu;                  // mixture of 0 and an exponential of mean mu
+    e.variance_m2 = q * mu * mu * (2 - q);
+  }
+  return e;
+}
+
 double measurement_sigma_m(const Measurement& m, const AlgorithmParams& p) {
   const double s = std::max(m.slant_m, 1e-6);
-  const double sig_s = p.eps_s_m / 2, sig_xy = sigma_xy_of(p), sig_z = p.gamma_h_m / 1.959964;
+  const double sig_s = p.eps_s_m / 2, sig_z = p.gamma_h_m / 1.959964;
+  const double sig_xy = p.drift_corrected ? p.drift_sigma_xy_m : rolling_sigma_m(p);
   const double dz = m.waypoint_m.z() - p.gd_height_m;
   const double v = sig_s * sig_s + sig_xy * sig_xy * (m.ground_m / s) * (m.ground_m / s) +
-                   sig_z * sig_z * (dz / s) * (dz / s);
+                   sig_z * sig_z * (dz / s) * (dz / s) + range_error(m, p).variance_m2;
   return std::sqrt(std::max(v, 1e-12));
 }
 
@@ -131,8 +160,7 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
     if (!m.waypoint_m.allFinite() || !std::isfinite(m.slant_m) || m.slant_m <= 0 ||
         !std::isfinite(m.ground_m))
       continue;
-    if (m.ground_m < p.min_ground_distance_m ||
-        m.ground_m < p.robust_min_d_over_h * std::abs(m.waypoint_m.z() - p.gd_height_m)) {
+    if (!robust_usable(m, p)) {
       ++too_near;
       continue;
     }
@@ -147,8 +175,14 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
                                n, too_near, p.min_ground_distance_m),
                         n};
   }
-  std::vector<double> sig(n);
-  for (size_t i = 0; i < n; ++i) sig[i] = measurement_sigma_m(*ms[i], p);
+  Model md;
+  md.sig.resize(n);
+  md.slant.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    md.sig[i] = measurement_sigma_m(*ms[i], p);
+    md.slant[i] = ms[i]->slant_m - range_error(*ms[i], p).bias_m;
+  }
+  const std::vector<double>& sig = md.sig;
 
   // Linearised circle system, centred (as lsq): 2 (p_i - c) . u = |p_i - c|^2 - mean - (d_i^2 - mean).
   const auto rows = static_cast<Eigen::Index>(n);
@@ -176,7 +210,7 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
                         n};
   }
   const Eigen::Vector2d start = centre + svd.solve(b);
-  Fit fit = irls(ms, sig, start, p);
+  Fit fit = irls(ms, md, start, p);
   if (!fit.converged)
     return NotLocalized{format("diverged: robust Gauss-Newton did not converge in %d iterations",
                                2 * p.max_iterations),
@@ -186,7 +220,7 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
   const Eigen::Vector2d rel = fit.xy_m - centre;
   const Eigen::Vector2d mirror = centre + 2 * rel.dot(axis) * axis - rel;
   if ((mirror - fit.xy_m).norm() > 2 * kDistinctMinimum_m) {
-    const Fit other = irls(ms, sig, mirror, p);
+    const Fit other = irls(ms, md, mirror, p);
     if (other.converged && (other.xy_m - fit.xy_m).norm() > kDistinctMinimum_m) {
       const Fit best = other.cost < fit.cost ? other : fit;
       const Fit alt = other.cost < fit.cost ? fit : other;
@@ -214,7 +248,7 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
     const double rho = std::max(diff.norm(), 1e-9);
-    const double r = rho - ms[i]->slant_m;
+    const double r = rho - md.slant[i];
     const Eigen::Vector2d j = diff.head<2>() / rho;
     const double u = r / sig[i];
     const double w = weight(u, p);
@@ -228,10 +262,11 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
     return NotLocalized{"degenerate geometry: singular normal equations at the solution", n};
   const double dof = std::max(1.0, wsum - 2);
   const double scale = std::max(1.0, chi2 / dof);
-  const double sigma_roll = sigma_xy_of(p);
+  const double sigma_roll = rolling_sigma_m(p);
   Estimate e;
   e.xy_m = fit.xy_m;
-  e.cov_m2 = scale * H.inverse() + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
+  e.cov_m2 = scale * H.inverse() + (p.drift_corrected ? p.drift_cov_m2
+                                                      : sigma_roll * sigma_roll * Eigen::Matrix2d::Identity());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> cov_eig(e.cov_m2);
   e.bound_m = std::sqrt(kChi2_2dof_95 * std::max(0.0, cov_eig.eigenvalues()(1)));
   e.measurements_used = n;
@@ -239,7 +274,7 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
   std::vector<Measurement> used;
   used.reserve(n);
   for (const Measurement* m : ms) used.push_back(*m);
-  e.crb_m = cramer_rao_bound_m(used, fit.xy_m, p);
+  e.crb_m = p.drift_corrected ? p.drift_crb_m : cramer_rao_bound_m(used, fit.xy_m, p);
   return e;
 }
 

@@ -10,7 +10,7 @@ add_library(uavloc_field_sim STATIC
   src/autopilot.cpp
   uwb_tag.cpp)
 target_include_directories(uavloc_field_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavloc_field_sim PUBLIC uavloc_mavlink Eigen3::Eigen)
+target_link_libraries(uavloc_field_sim PUBLIC uavloc_mavlink uavloc_localization Eigen3::Eigen)
 
 add_library(uavloc_field_sim_config STATIC src/sim_config.cpp)
 target_link_libraries(uavloc_field_sim_config PUBLIC uavloc_field_sim uavloc_runtime)

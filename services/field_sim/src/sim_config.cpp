@@ -27,10 +27,12 @@ SimSettings settings_from_config(const config::StationConfig& cfg_in, double alt
   s.errors.baro = sim.baro_error();
   s.errors.gps_tau_s = sim.gps_tau_s();
   s.errors.baro_tau_s = sim.baro_tau_s();
-  s.link.environment = static_cast<Environment>(static_cast<int>(sim.environment()));
+  const auto& em = cfg.error_model();
+  s.link.environment = static_cast<Environment>(
+      static_cast<int>(sim.has_environment() ? sim.environment() : em.environment()));
   s.link.los_range_m = cfg.error_model().los_range_m();
   s.link.nlos_range_m = cfg.error_model().nlos_range_m();
-  s.link.nlos_bias_m = sim.nlos_bias_m();
+  s.link.nlos_bias_m = sim.has_nlos_bias_m() ? sim.nlos_bias_m() : em.nlos_bias_m();
   s.link.dropout_probability = sim.dropout_probability();
   s.pans.max_anchors = sim.pans_max_anchors();
   s.pans.epoch_hz = sim.pans_epoch_hz();

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <variant>
 
+#include "uavloc/localization/error_model.hpp"
 #include "uavloc/localization/types.hpp"
 
 namespace uavloc::localization {
@@ -29,6 +30,12 @@ struct AlgorithmParams {
   double min_spread_m = 1.0;
   double min_spread_ratio = 1e-3;
   double gamma_h_m = 0;                // altitude (barometric) accuracy, 95 %: the E_d model
+  // The A2G link (error_model.hpp): P(LoS) by elevation in this environment; NLoS ranges are
+  // longer by an exponential bias of mean nlos_bias_m and exist up to nlos_range_m. robust expects
+  // it (mean off the slant, variance into the weight); OPEN (the default here): no NLoS.
+  Environment environment = Environment::kOpen;
+  double nlos_bias_m = 0.3;
+  double nlos_range_m = 35;
   // The paper's selection parameters (scan, drbc, drf, ioc, ioa): target ground distance d,
   // tolerance tau (selected waypoints have d_i in [d - tau, d + tau]; when a scan has none within
   // tau, its closest one within 3 tau is taken), minimum angle beta (0 = unconstrained) judged
@@ -44,6 +51,15 @@ struct AlgorithmParams {
   // the GD (0: off). Near overhead a slant carries the (correlated, unmodelled-as-such) altitude
   // drift into the ground plane amplified by h/d; the service sets 1 (elevation <= 45 degrees).
   double robust_min_d_over_h = 0;
+  // robust, set by the localizer when the drone's drift was estimated jointly (drift.hpp) and the
+  // waypoints corrected for it: robust then weights with drift_sigma_xy_m (the per-axis drift
+  // left per measurement after the correction) instead of gamma_d's sigma, adds drift_cov_m2 (the
+  // correction's common uncertainty for this GD) to its covariance instead of gamma_d's isotropic
+  // term, and reports drift_crb_m (the joint model's bound for this GD) as crb_m.
+  bool drift_corrected = false;
+  double drift_sigma_xy_m = 0;
+  Eigen::Matrix2d drift_cov_m2 = Eigen::Matrix2d::Zero();
+  double drift_crb_m = std::numeric_limits<double>::quiet_NaN();
   int max_iterations = 50;             // Gauss-Newton
   double tolerance_m = 1e-9;           // Gauss-Newton stops when a step is shorter than this
 };

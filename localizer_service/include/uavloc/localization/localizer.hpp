@@ -25,6 +25,7 @@
 
 #include "uavloc/localization/algorithm.hpp"
 #include "uavloc/localization/associator.hpp"
+#include "uavloc/localization/drift.hpp"
 #include "uavloc/localization/time_offset.hpp"
 #include "uavloc/runtime/clock.hpp"
 
@@ -36,6 +37,9 @@ std::string_view to_string(Status s);  // "INSUFFICIENT", "PROVISIONAL", "FINAL"
 struct GroundDeviceInfo {
   std::string id;
   double height_m = 1;  // antenna z (config::gd_height_m)
+  // Estimates are published for owned GDs only (--shard); the others' measurements still feed the
+  // drone's drift estimate (drift.hpp), so every shard corrects with the same drift.
+  bool owned = true;
 };
 
 struct LocalizerParams {
@@ -50,6 +54,17 @@ struct LocalizerParams {
   bool estimate_time_offset = true;
   bool apply_time_offset = false;
   double time_offset_search_s = 0.5;
+  // The drone's GPS drift estimated jointly from every GD (drift.hpp) and corrected in `robust`'s
+  // waypoints; off when drift.correlation_s <= 0 (white rolling error) or robust is not selected.
+  // Recomputed at most every provisional_period_s while measurements arrive, and for the finals.
+  DriftParams drift;
+  // The drone takes off from HOME (the ENU origin, the config's surveyed point): its last reported
+  // position on the ground (z below takeoff_ground_z_m) before its first pose above
+  // takeoff_airborne_z_m is HOME plus the GPS drift then, a DriftFix of takeoff_sigma_m per axis.
+  bool takeoff_at_home = true;
+  double takeoff_sigma_m = 0.05;
+  double takeoff_ground_z_m = 0.5;
+  double takeoff_airborne_z_m = 2.0;
 };
 
 // One estimate to publish.
@@ -94,6 +109,12 @@ class Localizer {
   void update_time_offset();
   const std::optional<TimeOffset>& time_offset() const { return time_offset_; }
 
+  // Re-estimates the drones' drift from every GD's measurements now (poll() does it when due).
+  void update_drift();
+  const std::optional<DriftTrack>& drift() const { return drift_; }
+  // The takeoff fixes (takeoff_at_home): one per drone seen on the ground and then airborne.
+  std::vector<DriftFix> takeoff_fixes() const;
+
  private:
   struct Gd {
     GroundDeviceInfo info;
@@ -108,16 +129,29 @@ class Localizer {
   Result run(const AlgorithmInfo& a, const Gd& gd) const;
   void compute(Gd& gd, int64_t now_ns, std::vector<EstimateUpdate>& out) const;
   void sort(Gd& gd) const;
+  // The GD's measurements as the algorithms get them: canonical order, re-timed by the applied
+  // time offset. `storage` holds them when they had to be copied.
+  std::span<const Measurement> prepared(const Gd& gd, std::vector<Measurement>& storage) const;
 
   LocalizerParams params_;
   const Clock& clock_;
   Associator associator_;
   std::vector<const AlgorithmInfo*> algorithms_;
   std::map<std::string, Gd, std::less<>> gds_;
+  // Per drone: its usable poses on the ground before its first airborne one (stamp -> xy).
+  struct Takeoff {
+    std::map<int64_t, Eigen::Vector2d> ground;
+    std::optional<int64_t> first_airborne_ns;
+  };
+  std::map<std::string, Takeoff, std::less<>> takeoffs_;
   bool mission_done_ = false;
   int64_t final_due_ns_ = 0;
   bool finalized_ = false;
   std::optional<TimeOffset> time_offset_;
+  bool drift_enabled_ = false;
+  bool drift_dirty_ = false;  // measurements added since the last drift estimate
+  std::optional<int64_t> drift_computed_ns_;
+  std::optional<DriftTrack> drift_;
 };
 
 }  // namespace uavloc::localization

@@ -6,7 +6,8 @@
 // - Weights 1 / sigma_i^2 from the error model: sigma_i^2 = sigma_s^2 + sigma_xy^2 (d_i / s_i)^2 +
 //   sigma_z^2 (dz_i / s_i)^2 (the slant's own noise plus the drone's horizontal and vertical
 //   position noise projected on the line of sight), sigma_s = eps_s / 2, sigma_xy = the per-axis
-//   sigma of gamma_d (95 %, 2-D), sigma_z = gamma_h / 1.96.
+//   sigma of gamma_d (95 %, 2-D), sigma_z = gamma_h / 1.96; plus the variance of the NLoS bias
+//   the error model expects at that elevation (range_error()), whose mean is taken off the slant.
 // - Robust loss on the whitened residuals r_i / sigma_i (Huber, or Cauchy), iteratively
 //   reweighted Gauss-Newton with step halving: an NLoS range (always too long) loses its weight.
 // - Initial guess: the linearised circle system (as lsq); the mirror image across the waypoints'
@@ -17,6 +18,10 @@
 //   covariance's major axis, sqrt(5.991 lambda_max).
 // - crb_m: the Cramer-Rao bound of the geometry, sqrt(trace(F^-1)), F = sum g_i g_i^T / sigma_i^2,
 //   g_i = (p - W_i)_xy / |p - W_i| at the estimate (independent Gaussian errors of sigma_i).
+// - With params.drift_corrected (the localizer estimated the drone's drift jointly from every GD,
+//   drift.hpp, and corrected the waypoints), the rolling terms above are the correction's: the
+//   per-measurement drift left (drift_sigma_xy_m) and the common uncertainty (drift_cov_m2); crb_m is
+//   the joint model's bound (drift_crb_m).
 #include <span>
 
 #include "uavloc/localization/algorithm.hpp"
@@ -25,7 +30,26 @@ namespace uavloc::localization {
 
 Result robust(std::span<const Measurement> measurements, const AlgorithmParams& params);
 
-// sigma_i of one measurement under the error model (see above).
+// Whether robust uses the measurement: finite, ground distance >= d_min and >= robust_min_d_over_h
+// times the height above the GD.
+bool robust_usable(const Measurement& m, const AlgorithmParams& params);
+
+// The per-axis sigma of the rolling error, gamma_d being its 95 % 2-D radius.
+double rolling_sigma_m(const AlgorithmParams& params);
+
+// What the error model expects of one range's NLoS part (error_model.hpp): with elevation a
+// (from the waypoint's height above the GD and the ground distance), P(NLoS) = 1 - P(LoS; a,
+// environment), tapered by exp(-(s - nlos_range) / mu) beyond the NLoS range; an NLoS range is
+// longer by an exponential bias of mean mu = nlos_bias_m. Zero in the OPEN environment.
+struct RangeError {
+  double nlos_probability = 0;
+  double bias_m = 0;       // expected: P mu
+  double variance_m2 = 0;  // of the mixture: P mu^2 (2 - P)
+};
+RangeError range_error(const Measurement& m, const AlgorithmParams& params);
+
+// sigma_i of one measurement under the error model (see above; drift_sigma_xy_m in place of the
+// rolling sigma when params.drift_corrected).
 double measurement_sigma_m(const Measurement& m, const AlgorithmParams& params);
 
 // The Cramer-Rao bound (m) of `measurements` for a GD at (xy, params.gd_height_m); NaN when the

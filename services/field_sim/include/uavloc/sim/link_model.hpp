@@ -2,13 +2,8 @@
 // The UWB air-to-ground link of the paper's section "A2G links and ground error": whether a range
 // is measured at all and how it is biased. Pure; randomness from the caller's Rng.
 //
-// P(LoS) (los_probability): the paper's Table (after Al-Hourani et al. 2014), interpolated linearly
-// in the elevation angle between its rows (20, 26.5, 45, 60, 80 deg; 100 % above 80 deg). Below
-// 20 deg the paper only says links "could be mixed": there we continue the table's 20-deg value
-// with Al-Hourani's sigmoid P(a) = 1 / (1 + A exp(-B (a - A))) scaled to be continuous at 20 deg
-// ((A, B) = (4.88, 0.43), (9.61, 0.16), (12.08, 0.11), (27.23, 0.08) for sub-urban, urban, dense,
-// high-rise), each class capped by the less crowded one (the sigmoids would cross near 0 deg).
-// OPEN: always LoS (an obstacle-free field).
+// P(LoS) by elevation and environment: the paper's table, uavloc/localization/error_model.hpp
+// (shared with the localizer, whose `robust` expects NLoS with the same model).
 //
 // A range (RangeModel::measure): dropped with dropout_probability; otherwise LoS with P(LoS).
 // LoS ranges exist up to los_range_m (60), NLoS ones up to nlos_range_m (35). An NLoS range is the
@@ -16,13 +11,13 @@
 // of a diffracted or through-obstacle signal is never negative), plus the instrumental error.
 #include <optional>
 
+#include "uavloc/localization/error_model.hpp"
 #include "uavloc/sim/noise.hpp"
 
 namespace uavloc::sim {
 
-enum class Environment { kOpen, kSuburban, kUrban, kDense, kHighrise };
-
-double los_probability(double elevation_deg, Environment env);
+using Environment = localization::Environment;
+using localization::los_probability;
 
 struct RangeModelParams {
   Environment environment = Environment::kSuburban;

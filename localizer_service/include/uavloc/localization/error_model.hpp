@@ -1,0 +1,18 @@
+#pragma once
+// The paper's air-to-ground link model ("A2G links and ground error"), shared by the simulator
+// (which draws LoS / NLoS with it) and the localizer (whose `robust` expects NLoS ranges with it).
+//
+// P(LoS) (los_probability): the paper's Table (after Al-Hourani et al. 2014), interpolated linearly
+// in the elevation angle between its rows (20, 26.5, 45, 60, 80 deg; 100 % above 80 deg). Below
+// 20 deg the paper only says links "could be mixed": there we continue the table's 20-deg value
+// with Al-Hourani's sigmoid P(a) = 1 / (1 + A exp(-B (a - A))) scaled to be continuous at 20 deg
+// ((A, B) = (4.88, 0.43), (9.61, 0.16), (12.08, 0.11), (27.23, 0.08) for sub-urban, urban, dense,
+// high-rise), each class capped by the less crowded one (the sigmoids would cross near 0 deg).
+// OPEN: always LoS (an obstacle-free field).
+namespace uavloc::localization {
+
+enum class Environment { kOpen, kSuburban, kUrban, kDense, kHighrise };
+
+double los_probability(double elevation_deg, Environment env);
+
+}  // namespace uavloc::localization

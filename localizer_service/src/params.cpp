@@ -1,0 +1,69 @@
+#include "uavloc/localizer_config/params.hpp"
+
+#include <stdexcept>
+
+namespace uavloc::localization {
+
+LocalizerParams params_from_config(const config::StationConfig& cfg, const ParamOverrides& opt) {
+  const auto& l = cfg.localizer();
+  LocalizerParams p;
+  p.association.latency_s = opt.range_latency_ms.value_or(l.range_latency_ms()) * 1e-3;
+  if (p.association.latency_s < 0)
+    throw std::invalid_argument("localizer.range_latency_ms must not be negative");
+  p.association.max_pose_gap_s = l.max_pose_gap_s();
+  p.association.pose_buffer_s = l.pose_buffer_s();
+  p.association.pending_timeout_s = opt.pending_timeout_s;
+  p.algorithm.min_ground_distance_m = l.min_ground_distance_m();
+  p.algorithm.eps_s_m = cfg.error_model().eps_s_m();
+  p.algorithm.gamma_d_m = config::gamma_d_m(cfg);  // until MissionState says otherwise
+  p.algorithm.gamma_h_m = config::gamma_h_m(cfg);
+  const auto& em = cfg.error_model();
+  p.algorithm.environment = static_cast<Environment>(static_cast<int>(em.environment()));
+  p.algorithm.nlos_bias_m = em.nlos_bias_m();
+  p.algorithm.nlos_range_m = em.nlos_range_m();
+  if (!(p.algorithm.nlos_bias_m >= 0))
+    throw std::invalid_argument("error_model.nlos_bias_m must be >= 0");
+  p.algorithm.target_ground_m = l.target_ground_distance_m();
+  p.algorithm.ground_tolerance_m = l.ground_tolerance_m();
+  p.algorithm.min_angle_deg = l.min_angle_deg();
+  if (l.robust_loss() != "huber" && l.robust_loss() != "cauchy")
+    throw std::invalid_argument("localizer.robust_loss '" + l.robust_loss() +
+                                "': expected \"huber\" or \"cauchy\"");
+  p.algorithm.robust_huber = l.robust_loss() == "huber";
+  p.algorithm.robust_loss_scale = l.robust_loss_scale();
+  p.algorithm.robust_min_d_over_h = l.robust_min_d_over_h();
+  if (!(p.algorithm.target_ground_m > 0) || !(p.algorithm.ground_tolerance_m > 0) ||
+      !(p.algorithm.robust_loss_scale > 0) || p.algorithm.min_angle_deg < 0 ||
+      p.algorithm.min_angle_deg > 60)
+    throw std::invalid_argument("localizer: target_ground_distance_m, ground_tolerance_m and "
+                                "robust_loss_scale must be > 0, min_angle_deg in [0, 60]");
+  p.provisional_period_s = l.provisional_period_s();
+  p.final_grace_s = l.final_grace_s();
+  p.algorithms = opt.algorithms;
+  if (p.algorithms.empty()) p.algorithms.assign(l.algorithms().begin(), l.algorithms().end());
+  if (p.algorithms.empty())
+    for (const auto& a : algorithms()) p.algorithms.emplace_back(a.name);
+  for (const auto& a : p.algorithms)
+    if (!find_algorithm(a))
+      throw std::invalid_argument("unknown algorithm '" + a + "' (localizer.algorithms)");
+  p.estimate_time_offset = true;
+  p.apply_time_offset = opt.apply_time_offset || l.apply_time_offset();
+  p.time_offset_search_s = l.time_offset_search_s();
+  if (!(opt.time_scale > 0)) throw std::invalid_argument("--time-scale must be > 0");
+  p.drift.correlation_s = l.drift_correlation_s() / opt.time_scale;
+  p.drift.knot_spacing_s = l.drift_knot_spacing_s() / opt.time_scale;
+  // With HOME taken from the autopilot the ENU origin is where the drone's own GPS put it: standing
+  // there says nothing about the drift.
+  bool home_from_autopilot = false;
+  for (const auto& d : cfg.drone()) home_from_autopilot = home_from_autopilot || d.home_from_autopilot();
+  p.takeoff_at_home = l.takeoff_at_home() && !home_from_autopilot;
+  p.takeoff_sigma_m = l.takeoff_position_sigma_m();
+  if (!(p.takeoff_sigma_m > 0))
+    throw std::invalid_argument("localizer.takeoff_position_sigma_m must be > 0");
+  if (p.drift.correlation_s < 0 || !(p.drift.knot_spacing_s > 0))
+    throw std::invalid_argument("localizer: drift_correlation_s must be >= 0 (0: off) and "
+                                "drift_knot_spacing_s > 0");
+  return p;
+}
+
+}  // namespace uavloc::localization
