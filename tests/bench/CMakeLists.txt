@@ -1,4 +1,5 @@
-# Benchmarks: print figures, assert nothing; not registered with ctest.
+# Benchmarks: print figures, assert nothing; not registered with ctest (the accuracy checks below
+# are: seeded and deterministic, they test results, never time).
 add_executable(bench_localization bench_localization.cpp)
 target_link_libraries(bench_localization PRIVATE uavloc_localization)
 target_include_directories(bench_localization PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/localization)
@@ -7,5 +8,20 @@ target_include_directories(bench_localization PRIVATE ${PROJECT_SOURCE_DIR}/test
 # fed to the localizer core): `study_accuracy --help`. Prints figures for the README.
 add_executable(study_accuracy study_accuracy.cpp)
 target_link_libraries(study_accuracy PRIVATE uavloc_localizer_config uavloc_field_sim_config)
-target_compile_definitions(study_accuracy PRIVATE
-  UAVLOC_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/deploy/config/paper-testbed.pbtxt")
+
+# Accuracy checks (issue 6) over seeded simulated missions: deterministic, not timed.
+# The default testbed (correlated GPS drift): robust's mean error <= 0.8 x omni's at every h, with
+# and without the takeoff fix; omni within its bound for >= 95 % of GDs.
+add_test(NAME accuracy_paper_testbed
+  COMMAND study_accuracy --seeds 1-10 --h 10,20,30 --algorithms omni,robust
+          --max-robust-over-omni 0.8 --min-omni-in-bound 0.95)
+add_test(NAME accuracy_paper_testbed_no_takeoff_fix
+  COMMAND study_accuracy --seeds 1-10 --h 10,20,30 --algorithms omni,robust
+          --set "localizer { takeoff_at_home: false }" --max-robust-over-omni 0.8)
+# The simulator's white-noise mode: robust's RMSE within 1.1 x its Cramer-Rao bound (40 seeds: an
+# RMSE over 400 GDs is known to about 2.5 %; over 100, 5 %).
+add_test(NAME accuracy_white_noise_crb
+  COMMAND study_accuracy --seeds 1-40 --h 10,20,30 --algorithms robust --noise white
+          --set "localizer { drift_correlation_s: 0 }" --max-rms-over-crb 1.1)
+set_tests_properties(accuracy_paper_testbed accuracy_paper_testbed_no_takeoff_fix
+  accuracy_white_noise_crb PROPERTIES LABELS unit TIMEOUT 300)

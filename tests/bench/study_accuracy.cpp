@@ -8,8 +8,9 @@
 // poses at their true time, as a gateway with perfect time stamping would. So it measures the
 // algorithms, not the gateways; the demo measures both.
 //
-// usage: study_accuracy [--config FILE] [--seeds A-B] [--h H1,H2,..] [--noise paper|white|none]
-//                       [--algorithms a,b,..] [--per-gd]
+// usage: study_accuracy [--config FILE] [--set TEXT]... [--seeds A-B] [--h H1,H2,..]
+//                       [--noise paper|white|none] [--algorithms a,b,..] [--per-gd]
+//                       [--max-robust-over-omni R] [--min-omni-in-bound F] [--max-rms-over-crb R]
 // Prints, per h: mean / RMS / p95 ground error of every algorithm over all GDs and seeds, the
 // share of GDs within bound_m, robust's RMSE over its mean Cramer-Rao bound, and the
 // mean error ratio of each algorithm to omni.
@@ -22,15 +23,13 @@
 #include <string>
 #include <vector>
 
+#include <google/protobuf/text_format.h>
+
 #include "uavloc/localization/localizer.hpp"
 #include "uavloc/localizer_config/params.hpp"
 #include "uavloc/runtime/clock.hpp"
 #include "uavloc/sim/flight.hpp"
 #include "uavloc/sim/sim_config.hpp"
-
-#ifndef UAVLOC_DEFAULT_CONFIG
-#define UAVLOC_DEFAULT_CONFIG "deploy/config/paper-testbed.pbtxt"
-#endif
 
 namespace loc = uavloc::localization;
 namespace sim = uavloc::sim;
@@ -38,12 +37,16 @@ namespace sim = uavloc::sim;
 namespace {
 
 struct Options {
-  std::string config = UAVLOC_DEFAULT_CONFIG;
+  std::string config;  // empty: the embedded paper testbed
+  std::vector<std::string> sets;  // text-format snippets merged into the config
   int seed_first = 1, seed_last = 10;
   std::vector<double> heights{10, 20, 30};
   std::string noise;  // empty: the config's
   std::vector<std::string> algorithms;
   bool per_gd = false;
+  // Checks (exit 1 when one fails, for ctest): every h's mean error robust / omni at most this,
+  // omni within its bound_m for at least this share of GDs, robust's RMSE / its mean CRB at most.
+  double max_robust_over_omni = 0, min_omni_in_bound = 0, max_rms_over_crb = 0;
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -58,11 +61,15 @@ std::vector<std::string> split(const std::string& s) {
 }
 
 [[noreturn]] void usage(int rc) {
-  std::fputs("study_accuracy [--config FILE] [--seeds A-B] [--h H1,H2,..] [--noise paper|white|none]\n"
-             "               [--algorithms a,b,..] [--per-gd]\n"
+  std::fputs("study_accuracy [--config FILE] [--set TEXT]... [--seeds A-B] [--h H1,H2,..]\n"
+             "               [--noise paper|white|none] [--algorithms a,b,..] [--per-gd]\n"
+             "               [--max-robust-over-omni R] [--min-omni-in-bound F] [--max-rms-over-crb R]\n"
              "The ground error of every localization algorithm over simulated missions (the\n"
              "simulator's flight fed to the localizer core in-process, ideal time stamps).\n"
-             "Defaults: the paper testbed, seeds 1-10, h 10,20,30, the config's noise.\n",
+             "Defaults: the embedded paper testbed, seeds 1-10, h 10,20,30, the config's noise.\n"
+             "--set merges a text-format snippet into the config, e.g.\n"
+             "  --set 'localizer { takeoff_at_home: false }'\n"
+             "The --max/--min options check every h and exit 1 when one fails.\n",
              rc ? stderr : stdout);
   std::exit(rc);
 }
@@ -95,6 +102,14 @@ Options parse(int argc, char** argv) {
       o.noise = value();
     } else if (a == "--algorithms") {
       o.algorithms = split(value());
+    } else if (a == "--set") {
+      o.sets.push_back(value());
+    } else if (a == "--max-robust-over-omni") {
+      o.max_robust_over_omni = std::stod(value());
+    } else if (a == "--min-omni-in-bound") {
+      o.min_omni_in_bound = std::stod(value());
+    } else if (a == "--max-rms-over-crb") {
+      o.max_rms_over_crb = std::stod(value());
     } else if (a == "--per-gd") {
       o.per_gd = true;
     } else {
@@ -204,9 +219,21 @@ void fly_one(const uavloc::config::StationConfig& cfg_in, double h, int seed, co
 
 int main(int argc, char** argv) try {
   const Options o = parse(argc, argv);
-  const auto cfg = uavloc::config::load(o.config);
-  std::printf("study_accuracy: %s, seeds %d-%d, noise %s\n", o.config.c_str(), o.seed_first,
-              o.seed_last, o.noise.empty() ? "from the config" : o.noise.c_str());
+  auto cfg = uavloc::config::load(o.config);
+  for (const auto& text : o.sets)
+    if (!google::protobuf::TextFormat::MergeFromString(text, &cfg))
+      throw std::invalid_argument("--set '" + text + "' is not valid station config text");
+  std::printf("study_accuracy: %s%s, seeds %d-%d, noise %s\n",
+              o.config.empty() ? "the embedded paper testbed" : o.config.c_str(),
+              o.sets.empty() ? "" : " with --set", o.seed_first, o.seed_last,
+              o.noise.empty() ? "from the config" : o.noise.c_str());
+  int failures = 0;
+  auto check = [&](bool ok, const std::string& what) {
+    if (!ok) {
+      std::printf("CHECK FAILED: %s\n", what.c_str());
+      ++failures;
+    }
+  };
   for (double h : o.heights) {
     std::map<std::string, Tally> tally;
     for (int seed = o.seed_first; seed <= o.seed_last; ++seed) {
@@ -239,12 +266,30 @@ int main(int argc, char** argv) try {
         }
       }
       const double n = static_cast<double>(std::max<size_t>(1, t.samples.size()));
+      const double ratio = sum / n / omni_mean, in_bound = within / n;
+      const double rms_over_crb = crbs > 0 ? std::sqrt(sq / n) / std::sqrt(crb_sq / crbs) : 0;
+      char h_txt[32];
+      std::snprintf(h_txt, sizeof h_txt, "h = %.0f m: ", h);
+      if (name == "robust" && o.max_robust_over_omni > 0)
+        check(std::isfinite(ratio) && ratio <= o.max_robust_over_omni,
+              h_txt + std::string("robust / omni mean error ") + std::to_string(ratio));
+      if (name == "robust" && o.max_rms_over_crb > 0)
+        check(crbs > 0 && rms_over_crb <= o.max_rms_over_crb,
+              h_txt + std::string("robust RMSE / CRB ") + std::to_string(rms_over_crb));
+      if (name == "omni" && o.min_omni_in_bound > 0)
+        check(in_bound >= o.min_omni_in_bound, h_txt + std::string("omni within bound_m ") + std::to_string(in_bound));
+      if (t.failed > 0 && (name == "robust" || name == "omni"))
+        check(false, h_txt + name + " failed for " + std::to_string(t.failed) + " GDs");
       std::printf("%-8s %7zu %7d %7.3f %7.3f %7.3f %7.1f%% %7.2f", name.c_str(), t.samples.size(),
                   t.failed, sum / n, std::sqrt(sq / n), percentile(errs, 0.95), 100.0 * within / n,
                   sum / n / omni_mean);
       if (crbs > 0) std::printf(" %8.2f", std::sqrt(sq / n) / std::sqrt(crb_sq / crbs));
       std::printf("\n");
     }
+  }
+  if (failures > 0) {
+    std::printf("%d check(s) failed\n", failures);
+    return 1;
   }
   return 0;
 } catch (const std::exception& e) {

@@ -1,6 +1,6 @@
 # Unit tests of uavloc_localization (no DDS).
 uavloc_unit_test(NAME test_localization
-  SOURCES test_associator.cpp test_lsq.cpp test_localizer.cpp test_algorithms.cpp
+  SOURCES test_associator.cpp test_lsq.cpp test_localizer.cpp test_algorithms.cpp test_drift.cpp
   LIBS uavloc_localization)
 
 # uavloc-localizer as a process over DDS on loopback (domain 20 + pid % 10).

@@ -1,0 +1,295 @@
+// The joint GPS-drift estimate (drift.hpp), robust on drift-corrected waypoints, the takeoff fix,
+// shards, and the NLoS expectation of the error model (robust.hpp range_error).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "scan_fixture.hpp"
+#include "uavloc/localization/drift.hpp"
+#include "uavloc/localization/localizer.hpp"
+#include "uavloc/localization/robust.hpp"
+
+namespace uavloc::localization {
+namespace {
+
+constexpr double kTau_s = 30, kGammaD_m = 0.8;
+constexpr int64_t kStepNs = 100'000'000;  // a waypoint every 0.1 s (10 m/s, Iw = 1 m)
+
+// A flight over the paper's scan pattern with a Gauss-Markov drift (tau 30 s, gamma_d 0.8 m) on
+// the reported positions and N(0, 5 cm) on the slants; every GD within 40 m is ranged at every
+// waypoint. The waypoints the measurements carry are the REPORTED positions.
+struct DriftFlight {
+  std::vector<Eigen::Vector3d> gds = testing::paper_gds();
+  std::vector<Eigen::Vector2d> drift;              // true drift per waypoint
+  std::vector<std::vector<Measurement>> measured;  // per GD, canonical order
+  AlgorithmParams params;
+
+  explicit DriftFlight(unsigned seed, double drift_scale = 1, double noise_m = 0.05) {
+    params.gamma_d_m = kGammaD_m;
+    params.gamma_h_m = 0.15;
+    params.eps_s_m = 0.10;
+    params.robust_min_d_over_h = 1;
+    const auto path = testing::scan_waypoints();
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01(0, 1);
+    const double sigma = rolling_sigma_m(params) * drift_scale;
+    const double phi = std::exp(-0.1 / kTau_s);
+    Eigen::Vector2d d(sigma * n01(rng), sigma * n01(rng));
+    measured.resize(gds.size());
+    for (size_t i = 0; i < path.size(); ++i) {
+      if (i > 0) d = phi * d + sigma * std::sqrt(1 - phi * phi) * Eigen::Vector2d(n01(rng), n01(rng));
+      drift.push_back(d);
+      Eigen::Vector3d reported = path[i];
+      reported.head<2>() += d;
+      for (size_t j = 0; j < gds.size(); ++j) {
+        if ((path[i].head<2>() - gds[j].head<2>()).norm() > 40) continue;
+        const double s = (path[i] - gds[j]).norm() + noise_m * n01(rng);
+        Measurement m = testing::measurement_of(reported, gds[j], s, "GD" + std::to_string(j + 1));
+        m.stamp_ns = static_cast<int64_t>(i) * kStepNs;
+        measured[j].push_back(m);
+      }
+    }
+  }
+  std::vector<GdMeasurementsRef> refs() const {
+    std::vector<GdMeasurementsRef> r;
+    for (size_t j = 0; j < gds.size(); ++j) {
+      AlgorithmParams p = params;
+      p.gd_height_m = gds[j].z();
+      r.push_back({measured[j].front().gd_id, measured[j], p});
+    }
+    return r;
+  }
+  // The error of robust per GD, with (track) or without the drift correction.
+  std::vector<Eigen::Vector2d> robust_errors(const DriftTrack* track) const {
+    std::vector<Eigen::Vector2d> e;
+    for (size_t j = 0; j < gds.size(); ++j) {
+      AlgorithmParams p = params;
+      p.gd_height_m = gds[j].z();
+      std::vector<Measurement> ms = measured[j];
+      if (track) {
+        const GdDrift& g = track->gds.at(ms.front().gd_id);
+        for (auto& m : ms) m = track->corrected(m, p.gd_height_m);
+        p.drift_corrected = true;
+        p.drift_sigma_xy_m = track->sigma_lin_m;
+        p.drift_cov_m2 = g.common_cov_m2;
+        p.drift_crb_m = std::sqrt(g.marginal_cov_m2.trace());
+      }
+      const Result r = robust(ms, p);
+      EXPECT_TRUE(localized(r)) << ms.front().gd_id;
+      if (localized(r)) e.push_back(std::get<Estimate>(r).xy_m - gds[j].head<2>());
+    }
+    return e;
+  }
+  DriftFix fix_at_start() const { return {"drone1", 0, drift.front(), 0.01}; }
+};
+
+DriftParams drift_params() {
+  DriftParams p;
+  p.correlation_s = kTau_s;
+  p.knot_spacing_s = 2;
+  return p;
+}
+
+double rms(const std::vector<Eigen::Vector2d>& v, const Eigen::Vector2d& about = Eigen::Vector2d::Zero()) {
+  double s = 0;
+  for (const auto& e : v) s += (e - about).squaredNorm();
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+Eigen::Vector2d mean(const std::vector<Eigen::Vector2d>& v) {
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (const auto& e : v) m += e;
+  return m / static_cast<double>(v.size());
+}
+
+TEST(Drift, ExactDataWithoutDriftGivesExactPositionsAndZeroDrift) {
+  const DriftFlight f(1, 0, 0);
+  const auto track = estimate_drift(f.refs(), drift_params());
+  ASSERT_TRUE(track);
+  EXPECT_EQ(track->gds.size(), f.gds.size());
+  for (size_t j = 0; j < f.gds.size(); ++j)
+    EXPECT_LT((track->gds.at("GD" + std::to_string(j + 1)).xy_m - f.gds[j].head<2>()).norm(), 1e-3);
+  for (const auto& k : track->drones.at("drone1").knots) EXPECT_LT(k.norm(), 1e-3);
+  for (const auto& e : f.robust_errors(&*track)) EXPECT_LT(e.norm(), 1e-3);
+}
+
+// Without any absolute reference the correction removes what differs between GDs (each one's own
+// share of the drift) and leaves a translation common to all, which is what the joint model's
+// covariance says it cannot see.
+TEST(Drift, CorrectionLeavesOnlyAnErrorCommonToAllGds) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const DriftFlight f(seed);
+    const auto track = estimate_drift(f.refs(), drift_params());
+    ASSERT_TRUE(track) << seed;
+    const auto raw = f.robust_errors(nullptr);
+    const auto fixed = f.robust_errors(&*track);
+    const double spread_raw = rms(raw, mean(raw)), spread_fixed = rms(fixed, mean(fixed));
+    EXPECT_LT(spread_fixed, 0.05) << "seed " << seed;
+    EXPECT_LT(spread_fixed, 0.5 * spread_raw) << "seed " << seed << " raw " << spread_raw;
+    // The common part is what the model's marginal (not the conditional) covariance holds.
+    const GdDrift& g = track->gds.at("GD5");
+    EXPECT_GT(g.common_cov_m2.trace(), 4 * (g.marginal_cov_m2 - g.common_cov_m2).trace()) << seed;
+  }
+}
+
+TEST(Drift, ATakeoffFixPinsTheCommonTranslationAndTheTrack) {
+  double sum_fixed = 0, sum_raw = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const DriftFlight f(seed);
+    const DriftFix fix = f.fix_at_start();
+    const auto track = estimate_drift(f.refs(), drift_params(), std::span(&fix, 1));
+    ASSERT_TRUE(track) << seed;
+    EXPECT_EQ(track->fixes, 1u);
+    const auto fixed = f.robust_errors(&*track);
+    sum_fixed += rms(fixed);
+    sum_raw += rms(f.robust_errors(nullptr));
+    // The track follows the true drift along the whole flight.
+    const DroneDrift& dd = track->drones.at("drone1");
+    double se = 0, s0 = 0;
+    for (size_t i = 0; i < f.drift.size(); ++i) {
+      se += (dd.at(static_cast<int64_t>(i) * kStepNs) - f.drift[i]).squaredNorm();
+      s0 += f.drift[i].squaredNorm();
+    }
+    EXPECT_LT(std::sqrt(se / s0), 0.5) << seed;
+    // The reported 95 % radius holds the error.
+    for (size_t j = 0; j < fixed.size(); ++j) EXPECT_LT(fixed[j].norm(), 0.25) << seed << " GD" << j + 1;
+  }
+  EXPECT_LT(sum_fixed, 0.4 * sum_raw) << "fixed " << sum_fixed / 4 << " raw " << sum_raw / 4;
+}
+
+TEST(Drift, OffForWhiteErrorsOrASingleGd) {
+  const DriftFlight f(1);
+  DriftParams white = drift_params();
+  white.correlation_s = 0;
+  EXPECT_FALSE(estimate_drift(f.refs(), white));
+  const auto all = f.refs();
+  EXPECT_FALSE(estimate_drift(std::span(all).first(1), drift_params()));
+  // A fix of a drone without measurements is ignored.
+  const DriftFix other{"drone2", 0, {1, 1}, 0.01};
+  const auto track = estimate_drift(all, drift_params(), std::span(&other, 1));
+  ASSERT_TRUE(track);
+  EXPECT_EQ(track->fixes, 0u);
+  EXPECT_FALSE(track->drones.count("drone2"));
+}
+
+// --- the localizer: takeoff fixes from the poses, shards ---
+
+class LocalizerDrift : public ::testing::Test {
+ protected:
+  LocalizerDrift() {
+    params.algorithms = {"robust"};
+    params.algorithm = flight.params;
+    params.drift = drift_params();
+    params.provisional_period_s = 1000;
+  }
+  // Ground poses at HOME (+ drift) for 2 s, then the flight; ranges replayed from the measurements.
+  void feed(Localizer& loc, FakeClock& clock) {
+    const Eigen::Vector2d d0 = flight.drift.front();
+    for (int i = -20; i <= 0; ++i) {
+      clock.set(kT0 + i * kStepNs);
+      loc.add_pose("drone1", Pose{kT0 + i * kStepNs, Eigen::Vector3d(d0.x(), d0.y(), 0.05), true});
+    }
+    const auto path = testing::scan_waypoints();
+    for (size_t i = 1; i < path.size(); ++i) {
+      const int64_t t = kT0 + static_cast<int64_t>(i) * kStepNs;
+      Eigen::Vector3d reported = path[i];
+      reported.head<2>() += flight.drift[i];
+      clock.set(t);
+      loc.add_pose("drone1", Pose{t, reported, true});
+    }
+    for (const auto& ms : flight.measured)
+      for (const auto& m : ms)
+        if (m.stamp_ns > 0) loc.add_range(Range{"drone1", m.gd_id, kT0 + m.stamp_ns, m.slant_m, 100});
+  }
+  std::map<std::string, Eigen::Vector2d> finals(Localizer& loc, FakeClock& clock) {
+    loc.set_mission_done(true);
+    std::map<std::string, Eigen::Vector2d> out;
+    for (int i = 0; i < 50 && !loc.finalized(); ++i) {
+      clock.advance(std::chrono::milliseconds(100));
+      for (const auto& u : loc.poll())
+        if (u.status == Status::kFinal) out[u.gd_id] = std::get<Estimate>(u.result).xy_m;
+    }
+    return out;
+  }
+  static constexpr int64_t kT0 = 1'700'000'000'000'000'000;
+  DriftFlight flight{2};
+  LocalizerParams params;
+  std::vector<GroundDeviceInfo> infos(bool all_owned) const {
+    std::vector<GroundDeviceInfo> v;
+    for (size_t j = 0; j < flight.gds.size(); ++j)
+      v.push_back({"GD" + std::to_string(j + 1), flight.gds[j].z(), all_owned || j % 2 == 0});
+    return v;
+  }
+};
+
+TEST_F(LocalizerDrift, TheLastGroundPoseBeforeTakeoffIsTheFix) {
+  FakeClock clock{kT0};
+  Localizer loc(infos(true), params, clock);
+  feed(loc, clock);
+  // Back on the ground after the flight (landing): not a takeoff fix.
+  loc.add_pose("drone1", Pose{kT0 + 100'000 * kStepNs, Eigen::Vector3d(5, 5, 0), true});
+  const auto fixes = loc.takeoff_fixes();
+  ASSERT_EQ(fixes.size(), 1u);
+  EXPECT_EQ(fixes[0].stamp_ns, kT0);
+  EXPECT_LT((fixes[0].drift_m - flight.drift.front()).norm(), 1e-9);
+  const auto est = finals(loc, clock);
+  ASSERT_EQ(est.size(), flight.gds.size());
+  ASSERT_TRUE(loc.drift());
+  EXPECT_EQ(loc.drift()->fixes, 1u);
+  for (size_t j = 0; j < flight.gds.size(); ++j)
+    EXPECT_LT((est.at("GD" + std::to_string(j + 1)) - flight.gds[j].head<2>()).norm(), 0.25) << j;
+
+  params.takeoff_at_home = false;
+  FakeClock clock2{kT0};
+  Localizer no_fix(infos(true), params, clock2);
+  feed(no_fix, clock2);
+  EXPECT_TRUE(no_fix.takeoff_fixes().empty());
+}
+
+// A shard publishes its own GDs only, but corrects with the drift of all of them: its estimates
+// equal the single localizer's.
+TEST_F(LocalizerDrift, AShardPublishesItsGdsWithTheDriftOfAll) {
+  FakeClock c1{kT0}, c2{kT0};
+  Localizer whole(infos(true), params, c1);
+  Localizer shard(infos(false), params, c2);
+  feed(whole, c1);
+  feed(shard, c2);
+  const auto all = finals(whole, c1);
+  const auto mine = finals(shard, c2);
+  EXPECT_EQ(mine.size(), (flight.gds.size() + 1) / 2);
+  for (const auto& [id, xy] : mine) {
+    ASSERT_TRUE(all.count(id)) << id;
+    EXPECT_EQ(xy, all.at(id)) << id;
+  }
+  EXPECT_EQ(shard.drift()->gds.size(), flight.gds.size());
+}
+
+// --- the NLoS expectation ---
+
+TEST(RangeError, FollowsThePapersLosTableAndTheNlosRange) {
+  AlgorithmParams p;
+  p.gd_height_m = 1;
+  // 30 m away, 5 m above the GD: 9.5 deg, where the sub-urban P(LoS) is about one half.
+  Measurement m = testing::measurement_of({30, 0, 6}, {0, 0, 1}, std::hypot(30.0, 5.0));
+  EXPECT_EQ(range_error(m, p).bias_m, 0);  // OPEN (the default): no NLoS
+  p.environment = Environment::kSuburban;
+  p.nlos_bias_m = 0.3;
+  const double elevation = std::atan2(5.0, m.ground_m) * 180 / M_PI;
+  const double q = 1 - los_probability(elevation, Environment::kSuburban);
+  ASSERT_GT(q, 0.3);
+  const RangeError e = range_error(m, p);
+  EXPECT_NEAR(e.nlos_probability, q, 1e-12);
+  EXPECT_NEAR(e.bias_m, q * 0.3, 1e-12);
+  EXPECT_NEAR(e.variance_m2, q * 0.09 * (2 - q), 1e-12);
+  // Steep: LoS in the sub-urban table (>= 20 deg).
+  Measurement steep = testing::measurement_of({10, 0, 11}, {0, 0, 1}, std::hypot(10.0, 10.0));
+  EXPECT_EQ(range_error(steep, p).bias_m, 0);
+  // Far beyond the NLoS range (35 m): an NLoS range that long is (almost) impossible.
+  Measurement far = testing::measurement_of({50, 0, 11}, {0, 0, 1}, std::hypot(50.0, 10.0));
+  EXPECT_LT(range_error(far, p).nlos_probability, 1e-10);
+  // robust's sigma carries the mixture's variance.
+  EXPECT_GT(measurement_sigma_m(m, p), measurement_sigma_m(steep, p));
+}
+
+}  // namespace
+}  // namespace uavloc::localization
