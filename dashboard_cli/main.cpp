@@ -48,7 +48,7 @@ struct Options {
   std::string json_path;  // empty: no report file
   std::string csv_path;   // empty: no CSV
   std::string svg_path;   // empty: no picture
-  std::string primary = "lsq";
+  std::string primary = "robust";  // the best estimator (README: Figures)
   bool full_screen = false;  // the live full-screen view (stdout is a terminal)
 };
 

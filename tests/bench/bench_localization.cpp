@@ -11,6 +11,7 @@
 
 #include "scan_fixture.hpp"
 #include "uavloc/localization/algorithm.hpp"
+#include "uavloc/localization/drift.hpp"
 
 using namespace uavloc::localization;
 
@@ -70,6 +71,38 @@ int main(int argc, char** argv) {
       std::printf(" %10.1f", us[us.size() / 2]);
     }
     std::printf("\n");
+  }
+
+  // The joint drift estimate (drift.hpp) over the paper's ten GDs heard within 40 m along the whole
+  // scan pattern (a pose every 0.1 s, 10 m/s): what the localizer runs before robust's finals and
+  // at most every provisional period while flying.
+  {
+    const auto waypoints = uavloc::localization::testing::scan_waypoints();
+    std::vector<std::vector<Measurement>> per_gd;
+    for (const auto& g : uavloc::localization::testing::paper_gds())
+      per_gd.push_back(uavloc::localization::testing::measure(waypoints, g, 40, 0.05, 1));
+    std::vector<GdMeasurementsRef> refs;
+    size_t total = 0;
+    AlgorithmParams dp = p;
+    dp.robust_min_d_over_h = 1;
+    for (size_t j = 0; j < per_gd.size(); ++j) {
+      for (auto& m : per_gd[j]) m.gd_id = "GD" + std::to_string(j + 1);
+      refs.push_back({per_gd[j].front().gd_id, per_gd[j], dp});
+      total += per_gd[j].size();
+    }
+    DriftParams drift;
+    std::vector<double> ms;
+    size_t knots = 0;
+    for (int r = 0; r < 7; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto track = estimate_drift(refs, drift);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (track && r == 0) knots = track->drones.begin()->second.knots.size();
+      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    std::printf("\njoint drift estimate: 10 GDs, %zu measurements, %zu knots: %.1f ms (median of 7)\n",
+                total, knots, ms[ms.size() / 2]);
   }
   return 0;
 }
