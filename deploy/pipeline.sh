@@ -15,13 +15,14 @@
 #                    [--uwb-mode tlv|shell|auto]   (how the UWB gateway reads the simulated DWM1001;
 #                                    default: the config's drone.uwb_mode, auto; tlv polls at 20 Hz x speed)
 #                    [--csv FILE] [--svg FILE]   (the dashboard's CSV export and map picture, at the end)
+#                    [--record FILE]   (uavloc-recorder writes every topic to FILE (.uavlog); stopped last)
 set -euo pipefail
 
 DRONES=1
 UWB_MODE=""
 BIN="" SEED=1 H="" SPEED=4 REPORT="" TIMEOUT=300 DOMAIN=0 PORT=14550 CONFIG="" WORKDIR="" LEVEL=info
-usage() { sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
-DASH_CSV="" DASH_SVG=""
+usage() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+DASH_CSV="" DASH_SVG="" RECORD=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --bin) BIN="$2"; shift 2 ;;
@@ -39,6 +40,7 @@ while [ $# -gt 0 ]; do
     --svg) DASH_SVG="$2"; shift 2 ;;
     --drones) DRONES="$2"; shift 2 ;;
     --uwb-mode) UWB_MODE="$2"; shift 2 ;;
+    --record) RECORD="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "pipeline.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -72,12 +74,22 @@ start() {  # start NAME EXE ARGS...: in the background, output to $WORKDIR/NAME.
 cleanup() {
   local rc=$?
   trap - EXIT INT TERM
-  for name in "${!PIDS[@]}"; do kill -TERM "${PIDS[$name]}" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    local alive=0
-    for name in "${!PIDS[@]}"; do kill -0 "${PIDS[$name]}" 2>/dev/null && alive=1; done
-    [ $alive = 0 ] && break
-    sleep 0.1
+  local last=""  # the recorder stops last: it records every service's final ServiceHealth
+  for name in "${!PIDS[@]}"; do
+    if [ "$name" = recorder ]; then last=recorder; continue; fi
+    kill -TERM "${PIDS[$name]}" 2>/dev/null || true
+  done
+  for pass in first last; do
+    for _ in $(seq 50); do
+      local alive=0
+      for name in "${!PIDS[@]}"; do
+        [ $pass = first ] && [ "$name" = "$last" ] && continue
+        kill -0 "${PIDS[$name]}" 2>/dev/null && alive=1
+      done
+      [ $alive = 0 ] && break
+      sleep 0.1
+    done
+    [ $pass = first ] && [ -n "$last" ] && kill -TERM "${PIDS[$last]}" 2>/dev/null || true
   done
   for name in "${!PIDS[@]}"; do
     if kill -0 "${PIDS[$name]}" 2>/dev/null; then
@@ -93,8 +105,9 @@ trap cleanup EXIT
 trap 'echo; echo "pipeline: interrupted, stopping every process" >&2; exit 130' INT TERM
 
 echo "pipeline: seed $SEED, speed x$SPEED${H:+, h = $H m}, DDS domain $DOMAIN on loopback, MAVLink udp port $PORT" >&2
+[ -z "$RECORD" ] || start recorder "$BIN/uavloc-recorder" "${COMMON[@]}" --output "$RECORD" --overwrite
 start survey "$BIN/uavloc-survey" "${COMMON[@]}" "${ALT[@]}"
-start localizer "$BIN/uavloc-localizer" "${COMMON[@]}"
+start localizer "$BIN/uavloc-localizer" "${COMMON[@]}" --time-scale "$SPEED"
 if [ "$DRONES" = 1 ]; then
 start gateway-mavlink "$BIN/uavloc-gateway-mavlink" "${COMMON[@]}" --url "udpin://127.0.0.1:$PORT"
 start gateway-uwb "$BIN/uavloc-gateway-uwb" "${COMMON[@]}" --device "$UWB" ${UWB_GW[@]+"${UWB_GW[@]}"}
@@ -146,5 +159,6 @@ while kill -0 $DASH 2>/dev/null; do
 done
 set +e; wait $DASH; rc=$?; set -e
 [ -f "$REPORT" ] && echo "pipeline: report written to $REPORT" >&2
+[ -z "$RECORD" ] || echo "pipeline: recording in $RECORD (uavloc-replay --info $RECORD)" >&2
 [ $FAILED = 0 ] || exit 1
 exit $rc

@@ -6,8 +6,8 @@ target_link_libraries(uavloc_msgs PRIVATE uavloc_idl PUBLIC CycloneDDS::ddsc)
 target_include_directories(uavloc_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 set_target_properties(uavloc_msgs PROPERTIES LINKER_LANGUAGE C POSITION_INDEPENDENT_CODE ON)
 
-# Protobuf schemas: station config (and, later, the recording format).
-add_library(uavloc_proto STATIC config.proto)
+# Protobuf schemas: station config and the recording format (.uavlog).
+add_library(uavloc_proto STATIC config.proto recording.proto)
 protobuf_generate(TARGET uavloc_proto LANGUAGE cpp)
 target_include_directories(uavloc_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(uavloc_proto PUBLIC protobuf::libprotobuf)

@@ -16,7 +16,7 @@ function(uavloc_unit_test)
     DISCOVERY_TIMEOUT 30)
 endfunction()
 
-foreach(module runtime uwb mavlink localization field_sim dashboard)
+foreach(module runtime uwb mavlink localization field_sim dashboard recording)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/CMakeLists.txt)
     add_subdirectory(unit/${module})
   endif()

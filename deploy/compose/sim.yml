@@ -1,6 +1,6 @@
 # The simulated field as containers: two "hosts" modelled by networks, joined by a radio link.
 #   drone network:   field-sim (the simulated autopilot + UWB tag), gateway-mavlink, gateway-uwb
-#   station network: survey, two localizer shards, dashboard
+#   station network: survey, two localizer shards, dashboard, recorder
 #   radio network:   every DDS participant; DDS runs here only (deploy/compose/dds/container.xml),
 #                    with fixed addresses and unicast discovery, so `docker network disconnect` of
 #                    a drone container from "radio" is the radio link going down.
@@ -8,14 +8,16 @@
 # (as ser2net does for a remote serial port). Images: `deploy/uavloc images`.
 #
 #   UAVLOC_OUT=/tmp/out docker-compose -f deploy/compose/sim.yml up
-# writes the final report to $UAVLOC_OUT/report.json (default ./out next to this file).
+# writes the final report to $UAVLOC_OUT/report.json (default ./out next to this file) and the
+# recording of every topic to $UAVLOC_OUT/uavloc-<UTC start>.uavlog (uavloc-replay --info FILE).
 version: "2.4"
 
 x-dds: &dds
   CYCLONEDDS_URI: >-
     file:///etc/uavloc/dds/container.xml,<Discovery><Peers><Peer address="172.30.77.10"/><Peer
     address="172.30.77.11"/><Peer address="172.30.77.12"/><Peer address="172.30.77.20"/><Peer
-    address="172.30.77.21"/><Peer address="172.30.77.22"/><Peer address="172.30.77.23"/></Peers></Discovery>
+    address="172.30.77.21"/><Peer address="172.30.77.22"/><Peer address="172.30.77.23"/><Peer
+    address="172.30.77.24"/></Peers></Discovery>
   UAVLOC_DDS_NET: 172.30.77.0
 
 x-service: &service
@@ -107,7 +109,7 @@ services:
     <<: *service
     hostname: localizer-a
     restart: on-failure
-    command: ["uavloc-localizer", "--shard", "0/2"]
+    command: ["uavloc-localizer", "--shard", "0/2", "--time-scale", "${UAVLOC_SPEED:-4}"]
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
@@ -119,7 +121,7 @@ services:
     <<: *service
     hostname: localizer-b
     restart: on-failure
-    command: ["uavloc-localizer", "--shard", "1/2"]
+    command: ["uavloc-localizer", "--shard", "1/2", "--time-scale", "${UAVLOC_SPEED:-4}"]
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
@@ -141,6 +143,25 @@ services:
     networks:
       station: {}
       radio: {ipv4_address: 172.30.77.23}
+
+  # Every sample of every topic into $UAVLOC_OUT/uavloc-<UTC start>.uavlog (the recorder's default
+  # name, in its working directory). A restart after a crash starts a new file, so the crashed one
+  # is kept (readable up to its last flushed record); the restarted recorder gets the whole flight
+  # again from the gateways' transient-local history. SIGTERM (docker stop) closes the file cleanly.
+  recorder:
+    <<: *service
+    hostname: recorder
+    restart: on-failure
+    working_dir: /out
+    command: ["uavloc-recorder"]
+    volumes:
+      - ${UAVLOC_OUT:-./out}:/out
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "uavloc-health", "--kind", "recorder"]
+    networks:
+      station: {}
+      radio: {ipv4_address: 172.30.77.24}
 
 networks:
   drone:

@@ -5,7 +5,7 @@
 #   docker-compose -f deploy/compose/station.yml up -d
 #   docker-compose -f deploy/compose/station.yml run --rm dashboard     # the live view
 #
-# The final report lands in $UAVLOC_OUT (default ./out).
+# The final report and the recording land in $UAVLOC_OUT (default ./out).
 version: "2.4"
 
 x-env: &env
@@ -41,6 +41,17 @@ services:
     command: ["sh", "-c", "exec uavloc-localizer $${UAVLOC_CONFIG_ARG}"]
     healthcheck:
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
+      interval: 10s
+      timeout: 8s
+
+  # Every topic into $UAVLOC_OUT/uavloc-<UTC start>.uavlog, a new file per start (replay it later
+  # with uavloc-replay; `uavloc-replay --info FILE` says what it holds).
+  recorder:
+    <<: *service
+    working_dir: /out
+    command: ["sh", "-c", "exec uavloc-recorder $${UAVLOC_CONFIG_ARG}"]
+    healthcheck:
+      test: ["CMD", "uavloc-health", "--kind", "recorder"]
       interval: 10s
       timeout: 8s
 

@@ -6,12 +6,14 @@ injects a fault mid-mission, waits for the dashboard's final report, compares it
 uninterrupted mission must give (every GD localized; with the same seed the localizer's
 measurement count per GD equals the uninterrupted run's, i.e. no RangeSample lost) and finally
 stops every container with SIGTERM, checking each stops cleanly (exit status 0, not killed) within
-5 s.
+5 s. The clean scenario also checks the recorder's file (uavloc-replay --info --json, run in the
+image): it exists, is complete, and holds one RangeSample record per range the tag emitted.
 
 usage: test_compose.py --compose FILE --scenario NAME [--speed X]
 scenarios: clean, kill-localizer, radio-outage, pause-gateway, late-dashboard
 """
 import argparse
+import glob
 import json
 import re
 import os
@@ -67,6 +69,39 @@ def wait_for_measurements(compose, at_least, timeout_s=180):
     raise RuntimeError(f"localizer never reached {at_least} measurements")
 
 
+def emitted_ranges(compose):
+    """The simulated tag's range count from field-sim's "mission complete" line, or None."""
+    log = compose.run("logs", "--no-color", "field-sim", capture=True, check=False).stdout
+    m = re.findall(r"mission complete: .*? (\d+) ranges", log)
+    return int(m[-1]) if m else None
+
+
+def check_recording(out, sent, failures):
+    """The recorder's file, after the SIGTERM stop: complete, one RangeSample per emitted range."""
+    files = sorted(glob.glob(os.path.join(out, "uavloc-*.uavlog")))
+    if len(files) != 1:
+        failures.append(f"expected one recording in {out}, found {files}")
+        return
+    name = os.path.basename(files[0])
+    r = subprocess.run(["docker", "run", "--rm", "--network", "none", "-v", f"{out}:/out:ro", "uavloc:latest",
+                        "uavloc-replay", "--info", "--json", f"/out/{name}"], text=True, capture_output=True)
+    if r.returncode != 0:
+        failures.append(f"uavloc-replay --info failed: {r.stdout} {r.stderr}")
+        return
+    info = json.loads(r.stdout)
+    topics = info["topics"]
+    print(f"recording {name}: {info['bytes']} bytes, {info['records']} records over {info['duration_s']:.1f} s, "
+          f"{topics}", flush=True)
+    if info["truncated"]:
+        failures.append(f"recording cut short: {info['warning']}")
+    if sent is None or topics.get("RangeSample") != sent:
+        failures.append(f"recording has {topics.get('RangeSample')} RangeSample records, the tag emitted {sent}")
+    if info["mission"]["phases"][-1:] != ["done"]:
+        failures.append(f"recording's mission phases {info['mission']['phases']}, expected to end with done")
+    if len(info["gds"]) != 10:
+        failures.append(f"recording names {len(info['gds'])} GDs, expected 10")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--compose", required=True)
@@ -88,7 +123,7 @@ def main():
     failures = []
     try:
         services = ["field-sim", "gateway-mavlink", "gateway-uwb", "survey", "localizer-a", "localizer-b",
-                    "dashboard"]
+                    "recorder", "dashboard"]
         if args.scenario == "late-dashboard":
             services.remove("dashboard")
         compose.run("up", "-d", *services)
@@ -190,6 +225,8 @@ def main():
             code = docker("inspect", "-f", "{{.State.ExitCode}}", c)
             if code not in ("0",):
                 failures.append(f"{name} exited {code} on SIGTERM (137 = killed after the 5 s grace)")
+        if args.scenario == "clean":
+            check_recording(out, emitted_ranges(compose), failures)
     except Exception as e:  # noqa: BLE001 - report any failure of the scenario
         failures.append(str(e))
     finally:

@@ -31,3 +31,14 @@ add_test(NAME dashboard_live_tmux
 set_tests_properties(dashboard_live_tmux PROPERTIES
   LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 400
   ENVIRONMENT "${UAVLOC_TEST_ENV}")
+
+# Recorder and replay (issue 8): a recorded mission's record counts equal what the services
+# published, and replaying it (--fast) into a fresh localizer gives the live run's final estimates.
+# DDS domains 60-61, UDP port 14660.
+add_test(NAME record_replay
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_record_replay.py
+          --pipeline ${PROJECT_SOURCE_DIR}/deploy/pipeline.sh --bin ${CMAKE_BINARY_DIR}/bin
+          --domain 60 --port 14660 --seed 11)
+set_tests_properties(record_replay PROPERTIES
+  LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 500
+  ENVIRONMENT "${UAVLOC_TEST_ENV}")
