@@ -19,7 +19,8 @@ x-env: &env
     address="$${UAVLOC_STATION_HOST}"/></Peers></Discovery>
   UAVLOC_DDS_NET: ${UAVLOC_DDS_NET:?set UAVLOC_DDS_NET to the radio network address, e.g. 192.168.10.0}
   UAVLOC_STATION_HOST: ${UAVLOC_STATION_HOST:?set UAVLOC_STATION_HOST to the station laptop address}
-  UAVLOC_CONFIG_ARG: ${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}
+  # Set (non-empty) when a site config is mounted: the commands then pass --config.
+  UAVLOC_CONFIG: ${UAVLOC_CONFIG:-}
 
 x-service: &service
   image: uavloc:latest
@@ -33,7 +34,7 @@ x-service: &service
 services:
   gateway-mavlink:
     <<: *service
-    command: ["sh", "-c", "exec uavloc-gateway-mavlink --url \"$${UAVLOC_MAVLINK_URL}\" $${UAVLOC_CONFIG_ARG}"]
+    command: ["sh", "-c", "exec uavloc-gateway-mavlink --url \"$${UAVLOC_MAVLINK_URL}\" $${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}"]
     environment:
       <<: *env
       UAVLOC_MAVLINK_URL: ${UAVLOC_MAVLINK_URL:-udpin://0.0.0.0:14550}
@@ -46,7 +47,7 @@ services:
 
   gateway-uwb:
     <<: *service
-    command: ["sh", "-c", "exec uavloc-gateway-uwb --device /dev/ttyUWB0 $${UAVLOC_CONFIG_ARG}"]
+    command: ["sh", "-c", "exec uavloc-gateway-uwb --device /dev/ttyUWB0 $${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}"]
     environment: *env
     devices:
       - ${UAVLOC_UWB_DEVICE:-/dev/ttyACM0}:/dev/ttyUWB0

@@ -14,7 +14,8 @@ x-env: &env
     address="$${UAVLOC_DRONE_HOST}"/></Peers></Discovery>
   UAVLOC_DDS_NET: ${UAVLOC_DDS_NET:?set UAVLOC_DDS_NET to the radio network address, e.g. 192.168.10.0}
   UAVLOC_DRONE_HOST: ${UAVLOC_DRONE_HOST:?set UAVLOC_DRONE_HOST to the drone's address}
-  UAVLOC_CONFIG_ARG: ${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}
+  # Set (non-empty) when a site config is mounted: the commands then pass --config.
+  UAVLOC_CONFIG: ${UAVLOC_CONFIG:-}
 
 x-service: &service
   image: uavloc:latest
@@ -30,7 +31,7 @@ x-service: &service
 services:
   survey:
     <<: *service
-    command: ["sh", "-c", "exec uavloc-survey $${UAVLOC_CONFIG_ARG}"]
+    command: ["sh", "-c", "exec uavloc-survey $${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}"]
     healthcheck:
       test: ["CMD", "uavloc-health", "--kind", "survey"]
       interval: 10s
@@ -38,7 +39,7 @@ services:
 
   localizer:
     <<: *service
-    command: ["sh", "-c", "exec uavloc-localizer $${UAVLOC_CONFIG_ARG}"]
+    command: ["sh", "-c", "exec uavloc-localizer $${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}"]
     healthcheck:
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
       interval: 10s
@@ -49,7 +50,7 @@ services:
   recorder:
     <<: *service
     working_dir: /out
-    command: ["sh", "-c", "exec uavloc-recorder $${UAVLOC_CONFIG_ARG}"]
+    command: ["sh", "-c", "exec uavloc-recorder $${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt}"]
     healthcheck:
       test: ["CMD", "uavloc-health", "--kind", "recorder"]
       interval: 10s
@@ -60,4 +61,4 @@ services:
     restart: "no"
     tty: true
     stdin_open: true
-    command: ["sh", "-c", "exec uavloc-dashboard $${UAVLOC_CONFIG_ARG} --json /out/report.json"]
+    command: ["sh", "-c", "exec uavloc-dashboard $${UAVLOC_CONFIG:+--config /etc/uavloc/site.pbtxt} --json /out/report.json"]
