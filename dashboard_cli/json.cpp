@@ -214,6 +214,7 @@ std::string report_json(const Snapshot& s, const ReportInfo& info) {
       w.key("y_m").value(e.y_m);
       w.key("error_m").value(e.error_m);
       w.key("bound_m").value(e.bound_m);
+      if (std::isfinite(e.crb_m)) w.key("crb_m").value(e.crb_m);
       w.key("n").value(e.n);
       w.key("status").value(to_string(e.status));
       w.key("reason").value(e.reason);

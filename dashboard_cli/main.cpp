@@ -123,6 +123,7 @@ db::EstimateView to_view(const uavloc_PositionEstimate& e) {
   v.x_m = e.x_m;
   v.y_m = e.y_m;
   v.bound_m = e.bound_m;
+  v.crb_m = e.crb_m;
   v.n = e.measurements;
   v.status = to_view(e.status);
   v.reason = e.reason;

@@ -72,10 +72,11 @@ uavloc_PositionEstimate to_dds(const loc::EstimateUpdate& u) {
     e.cov_xy = est->cov_m2(0, 1);
     e.cov_yy = est->cov_m2(1, 1);
     e.bound_m = est->bound_m;
+    e.crb_m = est->crb_m;
     e.measurements = static_cast<uint32_t>(est->measurements_used);
   } else {
     const auto& nl = std::get<loc::NotLocalized>(u.result);
-    e.x_m = e.y_m = e.cov_xx = e.cov_xy = e.cov_yy = e.bound_m = nan;
+    e.x_m = e.y_m = e.cov_xx = e.cov_xy = e.cov_yy = e.bound_m = e.crb_m = nan;
     e.measurements = static_cast<uint32_t>(nl.measurements_usable);
     uavloc::dds::copy_str(e.reason, nl.reason);
   }
@@ -152,7 +153,7 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
       ++c_published;
       if (u.status == loc::Status::kFinal) {
         const auto& e = std::get<loc::Estimate>(u.result);
-        // The IDL has no slot for the Cramer-Rao bound: it is logged here (robust only).
+        // Also logged here with the CRB (PositionEstimate.crb_m, robust only), for the record.
         spdlog::info("FINAL {} {}: x={:.2f} y={:.2f} z={:.2f} m, bound {:.2f} m, {} measurements{}",
                      u.gd_id, u.algorithm, e.xy_m.x(), e.xy_m.y(), u.z_m, e.bound_m,
                      e.measurements_used,

@@ -168,6 +168,7 @@ void to_proto(const uavloc_PositionEstimate& in, PositionEstimate& out) {
   out.set_cov_xy(in.cov_xy);
   out.set_cov_yy(in.cov_yy);
   out.set_bound_m(in.bound_m);
+  out.set_crb_m(in.crb_m);
   out.set_measurements(in.measurements);
   out.set_status(static_cast<EstimateStatus>(in.status));
   out.set_reason(in.reason);
@@ -185,6 +186,7 @@ void from_proto(const PositionEstimate& in, uavloc_PositionEstimate& out) {
   out.cov_xy = in.cov_xy();
   out.cov_yy = in.cov_yy();
   out.bound_m = in.bound_m();
+  out.crb_m = in.crb_m();
   out.measurements = in.measurements();
   out.status = static_cast<uavloc_EstimateStatus>(in.status());
   copy_str(out.reason, in.reason());

@@ -10,7 +10,7 @@
 //    "gds": [{"gd_id", "truth": {"x_m", "y_m", +"z_m"},
 //             "estimates": {"<algorithm>": {"x_m", "y_m", "error_m", "bound_m", "n", "status",
 //                                            +"reason", +"stamp_ns", +"cov_xx_m2", +"cov_xy_m2",
-//                                            +"cov_yy_m2"}}, +"last_range_ns"}],
+//                                            +"cov_yy_m2", +"crb_m" (when known)}}, +"last_range_ns"}],
 //    "summary": {"<algorithm>": {"localized", "mean_error_m", "median_error_m", "p95_error_m",
 //                                "max_error_m", +"gds", +"final", +"failed", +"evaluated"}},
 //    "drones": [{"drone_id", "x_m", "y_m", "z_m", "link", "stamp_ns", +"fix_type", +"progress_m",

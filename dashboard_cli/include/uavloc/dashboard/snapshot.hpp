@@ -68,6 +68,7 @@ struct EstimateView {
   double y_m = kNaN;
   double error_m = kNaN;  // ground-plane distance to the truth, by finalize(); NaN without truth
   double bound_m = kNaN;  // NaN when the algorithm gives none
+  double crb_m = kNaN;    // the error model's Cramer-Rao bound (robust); NaN when none
   uint32_t n = 0;         // measurements used
   EstimateStatus status = EstimateStatus::kInsufficient;
   std::string reason;     // why not localized (empty when localized)
