@@ -59,6 +59,8 @@ UWB_GW=() UWB_SIM=()  # --uwb-mode: the gateway's protocol, and what the simulat
 [ -z "$UWB_MODE" ] || { UWB_GW=(--mode "$UWB_MODE"); UWB_SIM=(--uwb-mode "$UWB_MODE"); }
 # TLV (or auto) polling at twice the simulated PANS rate in wall time: the simulator runs x SPEED.
 [ "$UWB_MODE" = shell ] || UWB_GW+=(--poll-hz "$(awk -v s="$SPEED" 'BEGIN { r = 20 * s; print (r > 1000 ? 1000 : r) }')")
+# The epoch clock expects the simulated PANS epochs at 10 Hz x SPEED in wall time.
+UWB_GW+=(--epoch-hz "$(awk -v s="$SPEED" 'BEGIN { r = 10 * s; print (r > 1000 ? 1000 : r) }')")
 UWB="$WORKDIR/uwb0"
 COMMON=(--domain "$DOMAIN" --log-level "$LEVEL")
 [ -n "$CONFIG" ] && COMMON+=(--config "$CONFIG")

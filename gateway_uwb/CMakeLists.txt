@@ -3,6 +3,7 @@
 # address mapping) with no DDS in it; uavloc-gateway-uwb wires it to DDS.
 add_library(uavloc_uwb STATIC
   src/device_link.cpp
+  src/epoch_clock.cpp
   src/line_assembler.cpp
   src/parsers.cpp
   src/range_mapper.cpp

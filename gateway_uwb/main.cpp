@@ -33,6 +33,8 @@ struct Options {
   double max_distance_m = 0;   // 0: config drone.uwb_max_range_m
   bool allow_unknown = false;  // or config drone.uwb_allow_unknown
   double latency_ms = -1;      // < 0: config drone.uwb_latency_ms, else the mode's default
+  double epoch_hz = 0;         // 0: config drone.uwb_epoch_hz
+  std::string epoch_clock;     // "on"/"off"; empty: config drone.uwb_epoch_clock
 };
 
 // The config drone this gateway serves: the one with id `id`, else the first.
@@ -115,7 +117,18 @@ int run(const Options& o, ShutdownSignal& shutdown) {
   }
   lo.session.poll_period = std::chrono::milliseconds(std::max<long>(1, std::lround(1000.0 / poll_hz)));
   lo.session.response_timeout = std::max(std::chrono::milliseconds(200), 2 * lo.session.poll_period);
+  // The device loop ticks the session when data arrive or after lo.poll_period: a module that
+  // answers at once leaves only the tick to send the next request, so it must be finer than the
+  // request period (else requests go out every 50 ms whatever --poll-hz says).
+  lo.poll_period =
+      std::min(lo.poll_period, std::max(std::chrono::milliseconds(1), lo.session.poll_period / 4));
   const bool allow_unknown = o.allow_unknown || drone.uwb_allow_unknown();
+  const double epoch_hz = o.epoch_hz > 0 ? o.epoch_hz : drone.uwb_epoch_hz();
+  if (!(epoch_hz > 0 && epoch_hz <= 1000)) {
+    throw std::runtime_error("config drone '" + drone.id() + "': uwb_epoch_hz must be in (0, 1000]");
+  }
+  lo.session.epoch_clock = o.epoch_clock.empty() ? drone.uwb_epoch_clock() : o.epoch_clock == "on";
+  lo.session.clock.epoch_hz = epoch_hz;
 
   std::map<uint16_t, std::string> gds;
   for (const auto& gd : cfg.gd()) gds[static_cast<uint16_t>(gd.uwb_address())] = gd.id();
@@ -132,13 +145,14 @@ int run(const Options& o, ShutdownSignal& shutdown) {
   uwb::DeviceLink link(lo, SystemClock::instance(), stats,
                        [&](const uwb::Epoch& e, int64_t arrival_ns) { publisher.on_epoch(e, arrival_ns); });
   spdlog::info("drone '{}': UWB device {} ({} baud, mode {}{}), {} GDs{}, latency {:.1f} ms ({}), "
-               "max {} m",
+               "max {} m, epoch clock {}",
                drone_id, lo.device, lo.baud, mode_name,
                lo.mode == uwb::Mode::kTlv || lo.mode == uwb::Mode::kAuto
                    ? fmt::format(", poll {} Hz", poll_hz)
                    : std::string(),
                gds.size(), allow_unknown ? " (unknown addresses published)" : "", latency_ms,
-               latency_from, max_m);
+               latency_from, max_m,
+               lo.session.epoch_clock ? fmt::format("on ({} Hz epochs)", epoch_hz) : std::string("off"));
 
   std::atomic<bool> io_failed{false};
   std::thread io([&] {
@@ -189,7 +203,9 @@ int main(int argc, char** argv) {
       "probe; an answer selects tlv, else shell. A missing or vanished device is reopened with backoff\n"
       "(100 ms doubling to 2 s). UWB addresses map to GD ids through the station config's gd list;\n"
       "stamps are arrival time minus the pipeline latency (config drone.uwb_latency_ms, or the mode's\n"
-      "measured default). Every setting defaults to the config's drone (uwb_* fields)."};
+      "measured default); with the epoch clock (on by default) the epoch times come from the recovered\n"
+      "periodic grid of PANS epochs (--epoch-hz) once locked. Every setting defaults to the config's\n"
+      "drone (uwb_* fields)."};
   Options o;
   add_common_options(app, o.common);
   app.add_option("--device", o.device,
@@ -227,6 +243,15 @@ int main(int argc, char** argv) {
                  "drone.uwb_latency_ms when set, else the mode's measured default, e.g. 37 ms for tlv "
                  "at 20 Hz and 16 ms for shell at 115200 baud)")
       ->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--epoch-hz", o.epoch_hz,
+                 "PANS epoch rate in station time, for the epoch clock: the tag's update rate, x the "
+                 "simulator's --speed (default: the config's drone.uwb_epoch_hz, 10)")
+      ->check(CLI::Range(0.1, 1000.0));
+  app.add_option("--epoch-clock", o.epoch_clock,
+                 "'on': once locked onto the periodic PANS epochs, stamp ranges on the recovered "
+                 "grid; 'off': arrival (shell, lines) or poll-bracket (tlv) stamps (default: the "
+                 "config's drone.uwb_epoch_clock, on)")
+      ->check(CLI::IsMember({"on", "off"}));
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, kKind);
   return run_main(kKind, [&] { return run(o, shutdown); });

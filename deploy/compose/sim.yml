@@ -82,7 +82,11 @@ services:
       - -c
       - |
         socat pty,link=/run/uwb0,raw,echo=0 tcp:field-sim:4001,forever,interval=0.5 &
-        exec uavloc-gateway-uwb --device /run/uwb0 --mode shell
+        exec uavloc-gateway-uwb --device /run/uwb0 --mode shell \
+          --epoch-hz "$$(awk -v s="$${UAVLOC_SPEED:-4}" 'BEGIN { print 10 * s }')"
+    environment:
+      <<: *dds
+      UAVLOC_SPEED: ${UAVLOC_SPEED:-4}  # the simulated PANS epochs come at 10 Hz x speed
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "gateway-uwb", "--allow-degraded"]

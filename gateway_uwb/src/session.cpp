@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "uavloc/runtime/clock.hpp"
 #include "uavloc/uwb/serial_port.hpp"
@@ -52,8 +53,10 @@ std::optional<Mode> parse_mode(std::string_view name) {
 
 void StreamStats::for_each(
     Mode mode, const std::function<void(const std::string& name, uint64_t value)>& fn) const {
-  const bool text = mode != Mode::kTlv;
-  const bool binary = mode == Mode::kTlv || mode == Mode::kAuto;
+  const bool probing = mode == Mode::kAuto && detected.load() == Mode::kAuto;
+  if (mode == Mode::kAuto) mode = detected.load();
+  const bool text = mode == Mode::kShell || mode == Mode::kLines;
+  const bool binary = mode == Mode::kTlv;
   fn("bytes", bytes);
   if (text) {
     fn("lines", lines);
@@ -75,14 +78,70 @@ void StreamStats::for_each(
   fn("reconnects", reconnects);
   fn("gap_ms", gap_ms);
   fn("device_resets", device_resets);
-  if (binary) {
+  if (binary || probing || (text && detected.load() == Mode::kShell)) {  // auto's probe: TLV
     fn("tlv_requests", tlv_requests);
     fn("tlv_timeouts", tlv_timeouts);
+  }
+  if (binary) {
     fn("tlv_repeats", tlv_repeats);
     for (size_t k = 1; k <= tlv::kStatusCount; ++k) {
       fn("tlv_err_" + std::string(tlv::status_name(static_cast<uint8_t>(k))), tlv_status[k]);
     }
   }
+  if (!probing) {
+    fn("clock_locked", clock_locked);
+    const uint64_t locks = clock_locks.load();
+    fn("clock_relocks", (locks > 0 ? locks - 1 : 0) + clock_refits.load());
+    const uint64_t n = clock_stamps.load();
+    fn("clock_corr_us", n > 0 ? clock_abs_corr_us.load() / n : 0);
+  }
+}
+
+// --- EpochStamper -----------------------------------------------------------------------------
+
+EpochStamper::EpochStamper(const SessionOptions& opt, StreamStats& stats)
+    : enabled_(opt.epoch_clock), clock_(opt.clock), stats_(stats) {}
+
+EpochStamper::~EpochStamper() {
+  if (was_locked_) stats_.clock_locked = 0;
+}
+
+void EpochStamper::reset() {
+  if (was_locked_) spdlog::info("uwb epoch clock: stream restarted, re-acquiring the epoch grid");
+  clock_.reset();
+  relocks_seen_ = clock_.stats().relocks;
+  was_locked_ = false;
+  stats_.clock_locked = 0;
+}
+
+int64_t EpochStamper::stamp(int64_t earliest_ns, int64_t latest_ns, int64_t fallback_ns) {
+  if (!enabled_) return fallback_ns;
+  const uint64_t locks_before = clock_.stats().locks;
+  const EpochStamp s = clock_.update(earliest_ns, latest_ns, fallback_ns);
+  const EpochClockStats& st = clock_.stats();
+  if (st.locks != locks_before) {
+    ++stats_.clock_locks;
+    const double ppm = (clock_.period_ns() / clock_.nominal_period_ns() - 1) * 1e6;
+    spdlog::info("uwb epoch clock: locked, period {:.4f} ms ({:+.0f} ppm against {:.4f} ms)",
+                 clock_.period_ns() * 1e-6, ppm, clock_.nominal_period_ns() * 1e-6);
+  }
+  if (st.relocks != relocks_seen_) {
+    if (s.locked) {
+      ++stats_.clock_refits;
+      spdlog::info("uwb epoch clock: the epochs moved against the grid; refitted on the recent ones");
+    } else {
+      spdlog::warn("uwb epoch clock: brackets inconsistent with the grid (a reset or a jump); "
+                   "re-acquiring, stamping as without the clock meanwhile");
+    }
+    relocks_seen_ = st.relocks;
+  }
+  was_locked_ = s.locked;
+  stats_.clock_locked = s.locked ? 1 : 0;
+  if (s.locked) {
+    ++stats_.clock_stamps;
+    stats_.clock_abs_corr_us += static_cast<uint64_t>(std::llabs(s.stamp_ns - fallback_ns) / 1000);
+  }
+  return s.stamp_ns;
 }
 
 // --- LineHandler ------------------------------------------------------------------------------
@@ -92,7 +151,9 @@ LineHandler::LineHandler(const SessionOptions& opt, StreamStats& stats, EpochSin
       limits_(opt.limits),
       stats_(stats),
       sink_(std::move(sink)),
-      log_limiter_(ms_to_ns(opt.error_log_period)) {}
+      log_limiter_(ms_to_ns(opt.error_log_period)),
+      stamper_(opt, stats),
+      half_period_ns_(static_cast<int64_t>(5e8 / opt.clock.epoch_hz)) {}
 
 void LineHandler::handle(std::string_view line, int64_t arrival_ns) {
   const LineResult r = parse_line(format_, line, limits_);
@@ -108,7 +169,9 @@ void LineHandler::handle(std::string_view line, int64_t arrival_ns) {
   if (!r.record) return;
   ++stats_.epochs;
   stats_.ranges += r.epoch.ranges.size();
-  if (sink_) sink_(r.epoch, arrival_ns);
+  // A line arrives after its epoch, by at most half a period when on time.
+  const int64_t t = stamper_.stamp(arrival_ns - half_period_ns_, arrival_ns, arrival_ns);
+  if (sink_) sink_(r.epoch, t);
 }
 
 // --- ShellSession -----------------------------------------------------------------------------
@@ -124,6 +187,7 @@ ShellSession::ShellSession(int fd, SessionOptions opt, StreamStats& stats, Epoch
 void ShellSession::start(int64_t now_ns) { send_handshake(now_ns); }
 
 void ShellSession::send_handshake(int64_t now_ns) {
+  if (state_ == State::kStreaming) handler_.reset_clock();  // the stream stops: a new grid after it
   state_ = State::kHandshake;
   prompt_matched_ = 0;
   handshake_sent_ns_ = now_ns;
@@ -269,7 +333,8 @@ TlvSession::TlvSession(int fd, SessionOptions opt, StreamStats& stats, EpochSink
       stats_(stats),
       sink_(std::move(sink)),
       decoder_(opt.limits),
-      log_limiter_(ms_to_ns(opt.error_log_period)) {}
+      log_limiter_(ms_to_ns(opt.error_log_period)),
+      stamper_(opt, stats) {}
 
 void TlvSession::start(int64_t now_ns) {
   spdlog::info("uwb: TLV mode, polling dwm_loc_get every {} ms", opt_.poll_period.count());
@@ -309,15 +374,22 @@ void TlvSession::on_response(const tlv::Response& r, int64_t arrival_ns) {
     }
     return;
   }
+  const int64_t not_before_ns = answered_sent_ns_;  // that answer did not hold this epoch
+  answered_sent_ns_ = sent_ns_;
   if (r.raw_ranges == last_raw_) {
     ++stats_.tlv_repeats;
     return;
   }
+  const bool first = last_raw_.empty();
   last_raw_ = r.raw_ranges;
   stats_.rejected += r.rejected;
   ++stats_.epochs;
   stats_.ranges += r.epoch.ranges.size();
-  if (sink_ && !stopped_) sink_(r.epoch, epoch_time_ns(arrival_ns));
+  const int64_t fallback = epoch_time_ns(arrival_ns);
+  // The first answer's epoch may be of any age: no bracket for the clock.
+  const int64_t t =
+      first || not_before_ns == 0 ? fallback : stamper_.stamp(not_before_ns, arrival_ns, fallback);
+  if (sink_ && !stopped_) sink_(r.epoch, t);
 }
 
 // The module answers dwm_loc_get with its latest epoch, which may be up to one epoch old: stamping
@@ -347,7 +419,10 @@ void TlvSession::on_bytes(std::string_view bytes, int64_t arrival_ns) {
                       text_tail_.find("DIST,") != std::string::npos;  // or a lec stream
   if ((banner || prompt) && !stopped_) {
     text_tail_.clear();
-    if (banner) ++stats_.device_resets;
+    if (banner) {
+      ++stats_.device_resets;
+      stamper_.reset();
+    }
     // Once a second at most: our own "\r" makes an idle shell print one more prompt, and a second
     // "quit" typed into TLV mode would be read as the start of a TLV frame.
     if (last_shell_exit_ns_ == 0 || arrival_ns - last_shell_exit_ns_ >= kNsPerSec) {
@@ -390,6 +465,8 @@ void AutoSession::start(int64_t now_ns) {
 
 void AutoSession::choose(Mode m, int64_t now_ns) {
   detected_ = m;
+  Mode none = Mode::kAuto;
+  stats_.detected.compare_exchange_strong(none, m);  // the first detection decides the counter set
   spdlog::info("uwb auto: {}", m == Mode::kTlv ? "the module answered the TLV probe: TLV mode"
                                                : "no TLV answer to the probe: shell mode");
   inner_ = make_session(m, fd_, opt_, stats_, sink_);

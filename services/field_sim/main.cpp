@@ -17,6 +17,8 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <poll.h>
+
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -134,6 +136,12 @@ class FieldSim {
         ap_(static_cast<uint8_t>(o.drone_index + 1)),
         svc_("field-sim", o.common, cfg, shutdown),
         truth_(svc_.participant()) {
+    // One timebase for time_boot_ms (boot_, set after svc_ was built) and TIMESYNC's tc1: the
+    // autopilot's own boot stamp predates the DDS participant by its creation time (~10 ms),
+    // which shifted every pose stamp mapped through TIMESYNC by as much.
+    ap_.set_boot_clock([this] {
+      return std::chrono::duration_cast<std::chrono::nanoseconds>(steady::now() - boot_).count();
+    });
     eps_s_ = set_.errors.eff_eps_s();
     gamma_d_ = set_.errors.eff_gamma_d();
     gamma_h_ = set_.errors.eff_gamma_h();
@@ -175,8 +183,30 @@ class FieldSim {
   }
 
  private:
-  uint32_t boot_ms() const {
-    return static_cast<uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(steady::now() - boot_).count());
+  uint32_t boot_ms() const { return boot_ms_at(steady::now()); }
+  // Rounded, not truncated: a truncated time_boot_ms puts every pose up to 1 ms (0.5 on average)
+  // before its measurement.
+  uint32_t boot_ms_at(steady::time_point t) const {
+    return static_cast<uint32_t>(std::llround(std::chrono::duration<double, std::milli>(t - boot_).count()));
+  }
+
+  // Sleeps until `due` while answering the tag's TLV polls and the ground station's MAVLink
+  // (TIMESYNC) as they come: a module answers dwm_loc_get within a millisecond and an autopilot
+  // TIMESYNC as promptly, not at the next simulated event (a late TIMESYNC answer skews the
+  // gateway's boot-time offset, and every pose stamp with it, by up to half its delay).
+  void wait_serving_links(steady::time_point due) {
+    for (auto now = steady::now(); now < due; now = steady::now()) {
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(due - now);
+      const timespec ts{static_cast<time_t>(left.count() / 1'000'000'000),
+                        static_cast<long>(left.count() % 1'000'000'000)};
+      pollfd p[2] = {{tag_.master_fd(), POLLIN, 0}, {sock_.fd(), POLLIN, 0}};
+      if (::ppoll(p, 2, &ts, nullptr) > 0) {
+        if (p[0].revents & POLLIN) tag_.poll_input();
+        if (p[1].revents & POLLIN) service_links(std::chrono::milliseconds(0));
+        // A hang-up without data: nothing to serve until due.
+        if (((p[0].revents | p[1].revents) & POLLIN) == 0) std::this_thread::sleep_until(due);
+      }
+    }
   }
 
   void send(const sim::SimAutopilot::Frame& f) {
@@ -198,9 +228,9 @@ class FieldSim {
     tag_.poll_input();
   }
 
-  void send_position(const Eigen::Vector3d& reported, const Eigen::Vector3d& vel) {
+  // ms: the position's time since boot (its measurement time, as an autopilot stamps it).
+  void send_position(const Eigen::Vector3d& reported, const Eigen::Vector3d& vel, uint32_t ms) {
     const geo::Geodetic g = home_.to_geodetic(reported);
-    const uint32_t ms = boot_ms();
     send(ap_.gps_raw(uint64_t{ms} * 1000, g, GPS_FIX_TYPE_3D_FIX, std::max(gamma_d_, 0.01), std::max(gamma_h_, 0.01)));
     send(ap_.global_position(ms, g, reported.z(), vel));
     ++poses_;
@@ -221,7 +251,7 @@ class FieldSim {
     spdlog::info("waiting for the MAVLink ground station and the UWB reader (lec) ...");
     while (!shutdown_.requested()) {
       heartbeat_if_due(false);
-      send_position(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+      send_position(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), boot_ms());
       service_links(std::chrono::milliseconds(200));
       if (ap_.gcs_seen() && tag_.streaming()) {
         spdlog::info("ground station heard, UWB streaming: taking off");
@@ -253,7 +283,9 @@ class FieldSim {
     truth_.writer.write(t);
   }
 
-  void pose_event(const sim::FlightEvent& e) {
+  // due: the event's flight time on the wall clock (it may be sent later when the host is busy;
+  // the pose keeps its measurement time).
+  void pose_event(const sim::FlightEvent& e, steady::time_point due) {
     publish_truth(e);
     if (e.mavlink_lost != mavlink_silent_) {
       mavlink_silent_ = e.mavlink_lost;
@@ -261,7 +293,7 @@ class FieldSim {
     }
     if (mavlink_silent_) return;
     heartbeat_if_due(true);
-    send_position(e.truth + e.error, e.vel_enu_mps);
+    send_position(e.truth + e.error, e.vel_enu_mps, boot_ms_at(due));
   }
 
   // The flight's events (sim::Flight: poses, PANS lines after the UART latency), each sent when
@@ -271,15 +303,19 @@ class FieldSim {
     for (const auto& g : gds_) gds.push_back({g.id, g.address, g.pos});
     sim::Flight flight(set_, path_, std::move(gds), o_.seed, o_.drone_index);
     svc_.health().set_state(uavloc_SERVICE_RUNNING);
-    const auto start = steady::now();
+    // On a whole millisecond of boot time: at speeds that make the event spacing whole
+    // milliseconds (x4: 25 ms), time_boot_ms is then exact.
+    const auto start = boot_ + std::chrono::milliseconds(
+                                   std::chrono::duration_cast<std::chrono::milliseconds>(steady::now() - boot_).count() + 1);
     auto next_health = steady::now();
     while (!shutdown_.requested()) {
       const auto e = flight.next();
       if (!e) break;
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<steady::duration>(
-                                                std::chrono::duration<double>(e->t_s / o_.speed)));
+      const auto due = start + std::chrono::duration_cast<steady::duration>(
+                                   std::chrono::duration<double>(e->t_s / o_.speed));
+      wait_serving_links(due);
       if (e->kind == sim::FlightEvent::Kind::kPose) {
-        pose_event(*e);
+        pose_event(*e, due);
       } else {
         tag_.emit_epoch(e->ranges);
       }
@@ -313,7 +349,7 @@ class FieldSim {
     const auto until = steady::now() + std::chrono::seconds(2);
     while (steady::now() < until && !shutdown_.requested()) {
       heartbeat_if_due(false);
-      send_position(path_.at(path_.length_m()), Eigen::Vector3d::Zero());
+      send_position(path_.at(path_.length_m()), Eigen::Vector3d::Zero(), boot_ms());
       service_links(std::chrono::milliseconds(200));
     }
   }

@@ -7,6 +7,7 @@ uavloc_unit_test(NAME test_uwb
     test_parsers.cpp
     test_tlv.cpp
     test_tlv_session.cpp
+    test_epoch_clock.cpp
     test_random_stream.cpp
     test_support.cpp
     test_shell_tag.cpp

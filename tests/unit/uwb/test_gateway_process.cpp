@@ -157,11 +157,14 @@ TEST_P(GatewayModes, PublishesRangeSamplesFromTheSimulatedTagAndStopsCleanly) {
   EXPECT_EQ(counters["ranges"], 3u * kEpochs);
   if (tlv) {
     EXPECT_GE(counters["tlv_requests"], static_cast<uint64_t>(kEpochs));
-    EXPECT_EQ(counters.count("handshakes"), pc.mode == "auto" ? 1u : 0u);
+    // auto reports the detected mode's counters (tlv here), so that they fit in ServiceHealth.
+    EXPECT_EQ(counters.count("handshakes"), 0u);
   } else {
     EXPECT_EQ(counters["handshakes"], 1u);
     EXPECT_EQ(counters.count("tlv_requests"), 0u);
   }
+  EXPECT_EQ(counters.count("clock_locked"), 1u);
+  EXPECT_EQ(counters.count("clock_relocks"), 1u);
   uint64_t parse_errors = 0;
   for (const auto& [name, v] : counters) {
     if (name.rfind("parse_", 0) == 0) parse_errors += v;

@@ -69,34 +69,55 @@ TEST(StreamStats, CounterNamesAreStableAndUnique) {
   StreamStats s;
   s.parse[static_cast<size_t>(ParseError::kGlued)] = 3;
   s.reconnects = 2;
-  std::set<std::string> names;
+  s.clock_locks = 3;
+  s.clock_refits = 1;
+  s.clock_stamps = 4;
+  s.clock_abs_corr_us = 10;
+  const auto names_of = [&](Mode m) {
+    std::set<std::string> names;
+    s.for_each(m, [&](const std::string& n, uint64_t) {
+      EXPECT_TRUE(names.insert(n).second) << n;
+      EXPECT_LE(n.size(), 31u) << n;  // ServiceHealth counter names are string<31>
+    });
+    // With the gateway's own two counters, within the IDL bound of 32.
+    EXPECT_LE(names.size() + 2, 32u) << to_string(m);
+    return names;
+  };
   std::map<std::string, uint64_t> values;
-  s.for_each(Mode::kAuto, [&](const std::string& n, uint64_t v) {
-    EXPECT_TRUE(names.insert(n).second) << n;
-    EXPECT_LE(n.size(), 31u) << n;  // ServiceHealth counter names are string<31>
-    values[n] = v;
-  });
-  for (const char* n : {"bytes", "lines", "ranges", "rejected", "reconnects", "parse_truncated",
-                        "parse_glued", "parse_bad_number", "parse_bad_count", "parse_not_a_record"}) {
-    EXPECT_TRUE(names.count(n)) << n;
-  }
-  for (const char* n : {"tlv_requests", "tlv_timeouts", "tlv_repeats", "tlv_err_busy", "tlv_err_other",
-                        "handshakes", "gap_ms", "device_resets"}) {
-    EXPECT_TRUE(names.count(n)) << n;
+  s.for_each(Mode::kTlv, [&](const std::string& n, uint64_t v) { values[n] = v; });
+  const auto tlv_names = names_of(Mode::kTlv);
+  for (const char* n : {"bytes", "ranges", "rejected", "reconnects", "parse_truncated", "parse_glued",
+                        "parse_bad_number", "parse_bad_count", "parse_not_a_record", "tlv_requests",
+                        "tlv_timeouts", "tlv_repeats", "tlv_err_busy", "tlv_err_other", "gap_ms",
+                        "device_resets", "clock_locked", "clock_relocks", "clock_corr_us"}) {
+    EXPECT_TRUE(tlv_names.count(n)) << n;
   }
   EXPECT_EQ(values["parse_glued"], 3u);
   EXPECT_EQ(values["reconnects"], 2u);
-  // With the gateway's own two counters, still within the IDL bound of 32 (auto: every counter).
-  EXPECT_LE(names.size() + 2, 32u);
+  EXPECT_EQ(values["clock_relocks"], 3u);  // 2 locks after the first + 1 refit
+  EXPECT_EQ(values["clock_corr_us"], 2u);  // mean over 4 stamps
   // Per mode: only what the mode can produce.
-  std::set<std::string> tlv_names, shell_names;
-  s.for_each(Mode::kTlv, [&](const std::string& n, uint64_t) { tlv_names.insert(n); });
-  s.for_each(Mode::kShell, [&](const std::string& n, uint64_t) { shell_names.insert(n); });
-  EXPECT_TRUE(tlv_names.count("tlv_err_busy"));
+  const auto shell_names = names_of(Mode::kShell);
   EXPECT_FALSE(tlv_names.count("handshakes"));
   EXPECT_TRUE(shell_names.count("handshakes"));
+  EXPECT_TRUE(shell_names.count("lines"));
+  EXPECT_TRUE(shell_names.count("clock_locked"));
   EXPECT_FALSE(shell_names.count("tlv_requests"));
-  EXPECT_LT(tlv_names.size(), names.size());
+  // Auto: while probing, the common counters and the probe's; then the detected mode's.
+  const auto probing = names_of(Mode::kAuto);
+  EXPECT_TRUE(probing.count("tlv_requests"));
+  EXPECT_TRUE(probing.count("bytes"));
+  EXPECT_FALSE(probing.count("handshakes"));
+  EXPECT_FALSE(probing.count("tlv_repeats"));
+  s.detected = Mode::kShell;
+  const auto auto_shell = names_of(Mode::kAuto);
+  EXPECT_TRUE(auto_shell.count("handshakes"));
+  EXPECT_TRUE(auto_shell.count("tlv_requests"));
+  EXPECT_FALSE(auto_shell.count("tlv_repeats"));
+  for (const auto& n : probing) EXPECT_TRUE(auto_shell.count(n)) << n;  // Health keeps old names
+  s.detected = Mode::kTlv;
+  EXPECT_EQ(names_of(Mode::kAuto), tlv_names);
+  for (const auto& n : probing) EXPECT_TRUE(tlv_names.count(n)) << n;
 }
 
 TEST(StreamStats, StatusCodesAreCountedByCode) {

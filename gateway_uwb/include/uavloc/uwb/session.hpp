@@ -35,6 +35,7 @@
 #include <string>
 #include <string_view>
 
+#include "uavloc/uwb/epoch_clock.hpp"
 #include "uavloc/uwb/line_assembler.hpp"
 #include "uavloc/uwb/parsers.hpp"
 #include "uavloc/uwb/rate_limiter.hpp"
@@ -68,12 +69,24 @@ struct StreamStats {
   std::atomic<uint64_t> tlv_timeouts{0};  // requests without a complete response in time
   std::atomic<uint64_t> tlv_repeats{0};   // responses identical to the previous one (same epoch)
   std::array<std::atomic<uint64_t>, tlv::kStatusCount + 1> tlv_status{};  // by code; [6]: other
+  // Epoch clock (EpochClock, when SessionOptions::epoch_clock).
+  std::atomic<uint64_t> clock_locked{0};       // 1 while stamps come from the recovered grid
+  std::atomic<uint64_t> clock_locks{0};        // acquisitions that locked (every session)
+  std::atomic<uint64_t> clock_refits{0};       // fits restarted after a jump, still locked
+  std::atomic<uint64_t> clock_stamps{0};       // epochs stamped from the grid
+  std::atomic<uint64_t> clock_abs_corr_us{0};  // sum of |grid stamp - fallback stamp|
+  // Auto mode: the protocol the first probe found (kAuto until then); for_each(kAuto) reports
+  // that mode's counters.
+  std::atomic<Mode> detected{Mode::kAuto};
 
   uint64_t parse_errors(ParseError e) const { return parse[static_cast<size_t>(e)].load(); }
   void count_status(uint8_t code) { ++tlv_status[std::min<size_t>(code, tlv::kStatusCount)]; }
   // Calls fn for every counter of `mode`, named as in ServiceHealth: "bytes", ...,
-  // "parse_truncated", ..., "tlv_err_busy". Shell-only counters are left out in tlv mode and TLV
-  // ones in shell/lines mode, so that all fit in ServiceHealth's 32 counters (auto: all of them, 30 + the gateway's 2).
+  // "parse_truncated", ..., "tlv_err_busy", "clock_locked", "clock_relocks" (locks after the
+  // first + refits), "clock_corr_us" (mean |grid stamp - fallback stamp|). Shell-only counters
+  // are left out in tlv mode and TLV ones in shell/lines mode, so that all fit in ServiceHealth's
+  // 32 counters (tlv: 28 + the gateway's 2). Auto: until the probe decided, the common ones and
+  // the probe's tlv_requests/tlv_timeouts; then the detected mode's (shell: + those two).
   void for_each(Mode mode, const std::function<void(const std::string& name, uint64_t value)>& fn) const;
 };
 
@@ -90,6 +103,31 @@ struct SessionOptions {
   std::chrono::milliseconds poll_period{50};        // one dwm_loc_get per period (20 Hz)
   std::chrono::milliseconds response_timeout{200};  // an unanswered request is given up
   std::chrono::milliseconds probe_timeout{500};     // auto: wait this long for a TLV answer
+  // Epoch clock recovery: stamps on the periodic grid of PANS epochs once locked (EpochClock);
+  // brackets: lines [arrival - half a period, arrival], TLV [the last answered request that did
+  // not hold the epoch, arrival]. Off (or not locked): the stamping described per session.
+  bool epoch_clock = false;
+  EpochClockOptions clock;  // clock.epoch_hz: the epoch rate in station time
+};
+
+// An EpochClock over a session's epochs, accounting in StreamStats and logging lock changes.
+class EpochStamper {
+ public:
+  EpochStamper(const SessionOptions& opt, StreamStats& stats);
+  ~EpochStamper();
+  EpochStamper(const EpochStamper&) = delete;
+  EpochStamper& operator=(const EpochStamper&) = delete;
+  // The stamp of a new epoch: the grid's when enabled and locked, else fallback_ns.
+  int64_t stamp(int64_t earliest_ns, int64_t latest_ns, int64_t fallback_ns);
+  void reset();  // the device was reset or the stream restarted
+  bool enabled() const { return enabled_; }
+
+ private:
+  bool enabled_;
+  EpochClock clock_;
+  StreamStats& stats_;
+  uint64_t relocks_seen_ = 0;
+  bool was_locked_ = false;
 };
 
 // Parses complete lines of one format: counts, logs parse errors at a bounded rate (with the
@@ -98,6 +136,7 @@ class LineHandler {
  public:
   LineHandler(const SessionOptions& opt, StreamStats& stats, EpochSink sink);
   void handle(std::string_view line, int64_t arrival_ns);
+  void reset_clock() { stamper_.reset(); }
 
  private:
   Format format_;
@@ -105,6 +144,8 @@ class LineHandler {
   StreamStats& stats_;
   EpochSink sink_;
   RateLimiter log_limiter_;
+  EpochStamper stamper_;
+  int64_t half_period_ns_;
 };
 
 class Session {
@@ -217,6 +258,8 @@ class TlvSession final : public Session {
   int consecutive_timeouts_ = 0;
   int64_t sent_ns_ = 0;
   int64_t prev_sent_ns_ = 0;  // the request before sent_ns_ (0: none)
+  int64_t answered_sent_ns_ = 0;  // the last request that was answered (0: none)
+  EpochStamper stamper_;
   int64_t next_poll_ns_ = 0;
   int64_t last_shell_exit_ns_ = 0;
 };
