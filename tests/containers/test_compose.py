@@ -185,14 +185,16 @@ def main():
                     failures.append(f"{gd['gd_id']} not localized ({est.get('status')})")
             counters = {s.get("kind"): s.get("counters", {}) for s in report["services"]}
             pub = counters.get("gateway-uwb", {}).get("published")
-            # Each shard counts the ranges of its own GDs; together they must have them all.
+            # Every shard receives every range (each estimates the drone's drift from all GDs and
+            # publishes its own GDs): each must have them all. `got` is the smaller count.
             shards = [s for s in report["services"] if s.get("kind") == "localizer"]
-            got = sum(s["counters"].get("ranges", 0) for s in shards) if len(shards) == 2 else None
+            per_shard = [s["counters"].get("ranges", 0) for s in shards]
+            got = min(per_shard) if len(shards) == 2 else None
             if len(shards) != 2:
                 failures.append(f"{len(shards)} localizer shards in the report, expected 2")
-            print(f"ranges published {pub}, received by the localizer {got}; measurements used {n_total}")
-            if pub is not None and got is not None and pub != got:
-                failures.append(f"RangeSamples lost: published {pub}, localizer received {got}")
+            print(f"ranges published {pub}, received by the localizer shards {per_shard}; measurements used {n_total}")
+            if pub is not None and got is not None and any(c != pub for c in per_shard):
+                failures.append(f"RangeSamples lost: published {pub}, localizer shards received {per_shard}")
             docker("wait", compose.container("field-sim"))  # it prints its totals after landing
             sim_log = compose.run("logs", "--no-color", "field-sim", capture=True, check=False).stdout
             emitted = [l for l in sim_log.splitlines() if "mission complete" in l]
