@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fit_common.hpp"
 #include "uavloc/localization/robust.hpp"
 #include "uavloc/runtime/clock.hpp"
 
@@ -32,14 +33,10 @@ struct DroneBlock {
 };
 
 double robust_rho(double u, const AlgorithmParams& p) {
-  const double k = p.robust_loss_scale, a = std::abs(u);
-  if (p.robust_huber) return a <= k ? 0.5 * u * u : k * a - 0.5 * k * k;
-  return 0.5 * k * k * std::log1p((u / k) * (u / k));
+  return detail::robust_loss(u, p.robust_huber, p.robust_loss_scale);
 }
 double robust_w(double u, const AlgorithmParams& p) {
-  const double k = p.robust_loss_scale, a = std::abs(u);
-  if (p.robust_huber) return a <= k ? 1.0 : k / a;
-  return 1.0 / (1.0 + (u / k) * (u / k));
+  return detail::robust_weight(u, p.robust_huber, p.robust_loss_scale);
 }
 
 }  // namespace

@@ -19,17 +19,8 @@ using namespace detail;
 
 using Ms = std::vector<const Measurement*>;
 
-// rho(u) of the robust loss on a whitened residual u, and its IRLS weight rho'(u) / u.
-double loss(double u, const AlgorithmParams& p) {
-  const double k = p.robust_loss_scale, a = std::abs(u);
-  if (p.robust_huber) return a <= k ? 0.5 * u * u : k * a - 0.5 * k * k;
-  return 0.5 * k * k * std::log1p((u / k) * (u / k));
-}
-double weight(double u, const AlgorithmParams& p) {
-  const double k = p.robust_loss_scale, a = std::abs(u);
-  if (p.robust_huber) return a <= k ? 1.0 : k / a;
-  return 1.0 / (1.0 + (u / k) * (u / k));
-}
+double loss(double u, const AlgorithmParams& p) { return robust_loss(u, p.robust_huber, p.robust_loss_scale); }
+double weight(double u, const AlgorithmParams& p) { return robust_weight(u, p.robust_huber, p.robust_loss_scale); }
 
 struct Fit {
   Eigen::Vector2d xy_m;
