@@ -117,27 +117,10 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
                         n};
   }
 
-  // Linearised circle equations on the GD's plane, centred on the waypoints' mean projection c:
-  // |x - p_i|^2 = d_i^2 minus their mean gives 2 (p_i - c) . u = |p_i - c|^2 - mean|p - c|^2
-  // - (d_i^2 - mean d^2), with x = c + u.
-  const auto rows = static_cast<Eigen::Index>(n);
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const Measurement* m : ms) centre += m->waypoint_m.head<2>();
-  centre /= static_cast<double>(n);
-  Eigen::MatrixXd C(rows, 2);
-  Eigen::VectorXd cc(rows), dd(rows);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    const Measurement& m = *ms[static_cast<size_t>(i)];
-    C.row(i) = (m.waypoint_m.head<2>() - centre).transpose();
-    cc(i) = C.row(i).squaredNorm();
-    dd(i) = m.ground_m * m.ground_m;
-  }
-  const Eigen::VectorXd b = (cc.array() - cc.mean()).matrix() - (dd.array() - dd.mean()).matrix();
-  const Eigen::MatrixXd A = 2.0 * C;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::Vector2d sv = svd.singularValues() / 2.0;  // singular values of C
-  const double spread_major_m = sv(0) / std::sqrt(static_cast<double>(n));
-  const double spread_minor_m = sv(1) / std::sqrt(static_cast<double>(n));
+  // The linearised circle system (fit_common.hpp) gives the start and tells collinear geometry.
+  const Linearised lin = linearise(ms);
+  const Eigen::Vector2d& centre = lin.centre;
+  const double spread_major_m = lin.spread_major_m, spread_minor_m = lin.spread_minor_m;
   if (!(spread_minor_m >= params.min_spread_m) ||
       !(spread_minor_m >= params.min_spread_ratio * spread_major_m)) {
     return NotLocalized{format("degenerate geometry: waypoints nearly collinear (cross-track "
@@ -145,7 +128,7 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
                                spread_minor_m, spread_major_m),
                         n};
   }
-  const Eigen::Vector2d u = svd.solve(b);
+  const Eigen::Vector2d u = lin.svd.solve(lin.b);
 
   double max_slant_m = 0;
   for (const Measurement* m : ms) max_slant_m = std::max(max_slant_m, m->slant_m);
@@ -162,7 +145,7 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
   // almost as well (the spread check above catches exact collinearity, this the near misses).
   // Refit from the mirror; when that lands on a distinct minimum, keep the better of the two, and
   // give up when their costs do not differ by a clear margin (chi-square, 1 dof, 99.7 %).
-  const Eigen::Vector2d axis = svd.matrixV().col(0);
+  const Eigen::Vector2d axis = lin.svd.matrixV().col(0);
   const Eigen::Vector2d rel = gn.xy_m - centre;
   const Eigen::Vector2d mirror = centre + 2 * rel.dot(axis) * axis - rel;
   if ((mirror - gn.xy_m).norm() > 2 * kDistinctMinimum_m) {

@@ -175,24 +175,10 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
   }
   const std::vector<double>& sig = md.sig;
 
-  // Linearised circle system, centred (as lsq): 2 (p_i - c) . u = |p_i - c|^2 - mean - (d_i^2 - mean).
-  const auto rows = static_cast<Eigen::Index>(n);
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const Measurement* m : ms) centre += m->waypoint_m.head<2>();
-  centre /= static_cast<double>(n);
-  Eigen::MatrixXd C(rows, 2);
-  Eigen::VectorXd cc(rows), dd(rows);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    const Measurement& m = *ms[static_cast<size_t>(i)];
-    C.row(i) = (m.waypoint_m.head<2>() - centre).transpose();
-    cc(i) = C.row(i).squaredNorm();
-    dd(i) = m.ground_m * m.ground_m;
-  }
-  const Eigen::VectorXd b = (cc.array() - cc.mean()).matrix() - (dd.array() - dd.mean()).matrix();
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(2.0 * C, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::Vector2d sv = svd.singularValues() / 2.0;
-  const double spread_major_m = sv(0) / std::sqrt(static_cast<double>(n));
-  const double spread_minor_m = sv(1) / std::sqrt(static_cast<double>(n));
+  // The linearised circle system (fit_common.hpp) gives the start and tells collinear geometry.
+  const Linearised lin = linearise(ms);
+  const Eigen::Vector2d& centre = lin.centre;
+  const double spread_major_m = lin.spread_major_m, spread_minor_m = lin.spread_minor_m;
   if (!(spread_minor_m >= p.min_spread_m) ||
       !(spread_minor_m >= p.min_spread_ratio * spread_major_m)) {
     return NotLocalized{format("degenerate geometry: waypoints nearly collinear (cross-track "
@@ -200,14 +186,14 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
                                spread_minor_m, spread_major_m),
                         n};
   }
-  const Eigen::Vector2d start = centre + svd.solve(b);
+  const Eigen::Vector2d start = lin.start();
   Fit fit = irls(ms, md, start, p);
   if (!fit.converged)
     return NotLocalized{format("diverged: robust Gauss-Newton did not converge in %d iterations",
                                2 * p.max_iterations),
                         n};
   // The mirror across the waypoints' principal axis: keep the better minimum, refuse a tie.
-  const Eigen::Vector2d axis = svd.matrixV().col(0);
+  const Eigen::Vector2d axis = lin.svd.matrixV().col(0);
   const Eigen::Vector2d rel = fit.xy_m - centre;
   const Eigen::Vector2d mirror = centre + 2 * rel.dot(axis) * axis - rel;
   if ((mirror - fit.xy_m).norm() > 2 * kDistinctMinimum_m) {
