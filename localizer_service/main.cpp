@@ -74,6 +74,7 @@ uavloc_PositionEstimate to_dds(const loc::EstimateUpdate& u) {
     e.bound_m = est->bound_m;
     e.crb_m = est->crb_m;
     e.measurements = static_cast<uint32_t>(est->measurements_used);
+    uavloc::dds::copy_str(e.reason, est->note);  // what a localized estimate rests on, if noted
   } else {
     const auto& nl = std::get<loc::NotLocalized>(u.result);
     e.x_m = e.y_m = e.cov_xx = e.cov_xy = e.cov_yy = e.bound_m = e.crb_m = nan;
@@ -129,7 +130,12 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   auto& c_offset_gds = health.counter("uwb_offset_gds");
   auto& c_offset_applied = health.counter("uwb_offset_applied");
   auto& c_drift_gds = health.counter("drift_gds");
-  auto& c_drift_fixes = health.counter("drift_takeoff_fixes");
+  auto& c_drift_fixes = health.counter("drift_reference_samples");
+  auto& c_refs_dropped = health.counter("drift_references_dropped");
+  auto& c_gps_drift = health.counter("gps_drift_sigma_mm");
+  auto& c_gps_tau = health.counter("gps_correlation_ds");
+  auto& c_gps_white = health.counter("gps_white_sigma_mm");
+  auto& c_drift_off = health.counter("drift_unavailable");
   c_offset = kOffsetBias_us;
   c_offset_applied = params.apply_time_offset ? 1 : 0;
   uint64_t other_shard = 0;
@@ -187,15 +193,30 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
           knots += dd.knots.size();
           for (const auto& k : dd.knots) max_m = std::max(max_m, k.norm());
         }
-        spdlog::info("GPS drift: estimated jointly from {} GDs, {} measurements and {} takeoff fixes "
-                     "({} knots, largest {:.2f} m, slant residuals {:.3f} m RMS, {} iterations)",
+        spdlog::info("GPS drift: estimated jointly from {} GDs, {} measurements and {} ground reference "
+                     "samples ({} knots, largest {:.2f} m, slant residuals {:.3f} m RMS, chi2 {:.2f} per "
+                     "measurement, {} models tried); {}",
                      d->gds.size(), d->measurements, d->fixes, knots, max_m, d->rms_residual_m,
-                     d->iterations);
+                     d->chi2_per_measurement, d->models_tried, d->note);
+        for (const auto& r : d->references)
+          spdlog::log(r.used ? spdlog::level::info : spdlog::level::warn,
+                      "ground reference {} {}: {} samples, mean offset ({:+.2f}, {:+.2f}) m, chi2 {:.1f}: {}",
+                      r.drone_id, r.phase, r.samples, r.mean_m.x(), r.mean_m.y(), r.chi2,
+                      r.used ? "used" : r.why);
       } else if (params.drift.correlation_s > 0) {
-        spdlog::info("GPS drift: not estimated (needs robust and {} localizable GDs)", params.drift.min_gds);
+        spdlog::warn("GPS drift: not estimated ({}); robust falls back to per-GD fits",
+                     localizer.drift_unavailable());
       }
     }
     c_drift_fixes = localizer.drift() ? localizer.drift()->fixes : 0;
+    if (const auto& d = localizer.drift()) {
+      c_refs_dropped = static_cast<uint64_t>(std::count_if(d->references.begin(), d->references.end(),
+                                                           [](const auto& r) { return !r.used; }));
+      c_gps_drift = static_cast<uint64_t>(std::llround(d->model.drift_sigma_m * 1e3));
+      c_gps_tau = static_cast<uint64_t>(std::llround(d->model.correlation_s * opt.params.time_scale * 10));
+      c_gps_white = static_cast<uint64_t>(std::llround(d->model.white_sigma_m * 1e3));
+    }
+    c_drift_off = !localizer.drift() && params.drift.correlation_s > 0 ? 1 : 0;
     c_drift_gds = localizer.drift() ? localizer.drift()->gds.size() : 0;
     offset_logged = finalized;
     for (size_t i = 0; i < loc::kRejectReasonCount; ++i) *c_rejected[i] = st.rejected[i];

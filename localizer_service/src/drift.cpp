@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <tuple>
 
 #include "fit_common.hpp"
 #include "uavloc/localization/robust.hpp"
@@ -15,14 +18,25 @@
 namespace uavloc::localization {
 namespace {
 
+using Sparse = Eigen::SparseMatrix<double>;
+
 struct Obs {
   const Measurement* m;
   size_t gd;        // index into the unknowns' GD blocks
   size_t knot;      // first knot's unknown block (the drone's offset + k)
   double a;         // interpolation weight of knot + 1
   double height_m;  // the GD's antenna z
-  double sigma_m;
+  double var0_m2;   // slant variance without the horizontal waypoint error
+  double g2;        // (ground / slant)^2: how a horizontal waypoint error projects on the slant
   double slant_m;   // less the NLoS bias expected
+};
+
+// A ground reference sample: reported - takeoff point = d(t) + c_ref + white.
+struct GroundObs {
+  size_t ref;   // the reference's placement block
+  size_t knot;
+  double a;
+  Eigen::Vector2d offset_m;
 };
 
 struct DroneBlock {
@@ -32,11 +46,220 @@ struct DroneBlock {
   size_t knots = 0;
 };
 
-double robust_rho(double u, const AlgorithmParams& p) {
-  return detail::robust_loss(u, p.robust_huber, p.robust_loss_scale);
-}
-double robust_w(double u, const AlgorithmParams& p) {
-  return detail::robust_weight(u, p.robust_huber, p.robust_loss_scale);
+// The GPS model in the fit's terms.
+struct Theta {
+  double sgm, tau, sw;
+  auto key() const { return std::make_tuple(sgm, tau, sw); }
+};
+
+struct FitResult {
+  Eigen::VectorXd x;
+  double cost = 0;
+  double log_evidence = -std::numeric_limits<double>::infinity();
+  bool converged = false;
+  int iterations = 0;
+};
+
+auto seg(const Eigen::VectorXd& v, size_t block) { return v.segment<2>(static_cast<Eigen::Index>(2 * block)); }
+
+// The joint problem: fixed data and layout; fit() for one GPS model.
+class Problem {
+ public:
+  size_t J = 0;  // GD blocks [0, J)
+  size_t R = 0;  // reference placement blocks [J, J + R)
+  std::map<std::string, DroneBlock, std::less<>> drones;
+  std::vector<Obs> obs;
+  std::vector<GroundObs> gobs;
+  std::vector<double> survey_w;  // per reference: 1 / survey_sigma^2
+  AlgorithmParams ap;
+  double knot_spacing_s = 2;
+  int max_iterations = 30;
+  Eigen::Index n = 0;
+
+  // Per-axis horizontal waypoint error left per measurement after the correction: the drift's
+  // departure from the straight line within a knot interval (Brownian bridge, mean variance
+  // sigma^2 spacing / (3 tau), at most sigma^2) plus the white part.
+  double sigma_xy(const Theta& t) const {
+    const double lin2 = t.sgm * t.sgm * std::min(1.0, knot_spacing_s / (3 * t.tau));
+    return std::sqrt(lin2 + t.sw * t.sw);
+  }
+
+  // The drift's innovations between knots take a Huber loss beyond kStepHuber sigmas: a step in
+  // the GPS error (a satellite change) is a jump the fit can place, not evidence against the model.
+  static constexpr double kStepHuber = 3.0;
+  static double step_rho(double u) { return detail::robust_loss(u, true, kStepHuber); }
+  static double step_w(double u) { return detail::robust_weight(u, true, kStepHuber); }
+
+  double rho(double u) const { return detail::robust_loss(u, ap.robust_huber, ap.robust_loss_scale); }
+  double wgt(double u) const { return detail::robust_weight(u, ap.robust_huber, ap.robust_loss_scale); }
+
+  double residual(const Obs& o, const Eigen::VectorXd& v, Eigen::Vector2d* u_out) const {
+    const Eigen::Vector2d d = (1 - o.a) * seg(v, o.knot) + o.a * seg(v, o.knot + 1);
+    Eigen::Vector3d D = o.m->waypoint_m;
+    D.head<2>() -= d + seg(v, o.gd);
+    D.z() -= o.height_m;
+    const double r = std::max(D.norm(), 1e-9);
+    if (u_out) *u_out = D.head<2>() / r;
+    return r - o.slant_m;
+  }
+  Eigen::Vector2d ground_residual(const GroundObs& g, const Eigen::VectorXd& v) const {
+    return (1 - g.a) * seg(v, g.knot) + g.a * seg(v, g.knot + 1) + seg(v, J + g.ref) - g.offset_m;
+  }
+
+  struct Weights {
+    std::vector<double> sig;  // per range observation
+    double ground_w = 0, prior0 = 0, prior_step = 0, phi = 0;
+  };
+  Weights weights(const Theta& t) const {
+    Weights w;
+    const double sxy = sigma_xy(t);
+    w.sig.resize(obs.size());
+    for (size_t i = 0; i < obs.size(); ++i) w.sig[i] = std::sqrt(obs[i].var0_m2 + sxy * sxy * obs[i].g2);
+    w.ground_w = 1 / (t.sw * t.sw);
+    w.phi = std::exp(-knot_spacing_s / t.tau);
+    w.prior0 = 1 / (t.sgm * t.sgm);
+    w.prior_step = 1 / (t.sgm * t.sgm * (1 - w.phi * w.phi));
+    return w;
+  }
+
+  double cost(const Eigen::VectorXd& v, const Weights& w) const {
+    double c = 0;
+    for (size_t i = 0; i < obs.size(); ++i) c += rho(residual(obs[i], v, nullptr) / w.sig[i]);
+    for (const GroundObs& g : gobs) c += 0.5 * w.ground_w * ground_residual(g, v).squaredNorm();
+    for (size_t r = 0; r < R; ++r) c += 0.5 * survey_w[r] * seg(v, J + r).squaredNorm();
+    const double sq = std::sqrt(w.prior_step);
+    for (const auto& [id, d] : drones) {
+      c += 0.5 * w.prior0 * seg(v, d.offset).squaredNorm();
+      for (size_t k = 0; k + 1 < d.knots; ++k)
+        c += step_rho(sq * (seg(v, d.offset + k + 1) - w.phi * seg(v, d.offset + k)).norm());
+    }
+    return c;
+  }
+
+  // Gauss-Newton normal equations at v with the robust weights there: H and gradient g.
+  Sparse normal_equations(const Eigen::VectorXd& v, const Weights& w, Eigen::VectorXd& g) const {
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(obs.size() * 36 + gobs.size() * 36);
+    g.setZero(n);
+    auto add = [&](size_t bi, size_t bj, const Eigen::Matrix2d& m) {
+      for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 2; ++c)
+          if (m(r, c) != 0)
+            trip.emplace_back(static_cast<int>(2 * bi) + r, static_cast<int>(2 * bj) + c, m(r, c));
+    };
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const Obs& o = obs[i];
+      Eigen::Vector2d u;
+      const double r = residual(o, v, &u);
+      const double wi = wgt(r / w.sig[i]) / (w.sig[i] * w.sig[i]);
+      // d r / d p = d r / d knot-sum = -u; the knots share it by (1 - a, a).
+      const size_t blocks[3] = {o.gd, o.knot, o.knot + 1};
+      const double coef[3] = {-1.0, -(1 - o.a), -o.a};
+      const Eigen::Matrix2d uu = u * u.transpose();
+      for (int a = 0; a < 3; ++a) {
+        g.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += wi * r * coef[a] * u;
+        for (int b = 0; b < 3; ++b) add(blocks[a], blocks[b], wi * coef[a] * coef[b] * uu);
+      }
+    }
+    const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
+    for (const GroundObs& go : gobs) {
+      const Eigen::Vector2d e = ground_residual(go, v);
+      const size_t blocks[3] = {go.knot, go.knot + 1, J + go.ref};
+      const double coef[3] = {1 - go.a, go.a, 1.0};
+      for (int a = 0; a < 3; ++a) {
+        g.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += w.ground_w * coef[a] * e;
+        for (int b = 0; b < 3; ++b) add(blocks[a], blocks[b], w.ground_w * coef[a] * coef[b] * I);
+      }
+    }
+    for (size_t r = 0; r < R; ++r) {
+      add(J + r, J + r, survey_w[r] * I);
+      g.segment<2>(static_cast<Eigen::Index>(2 * (J + r))) += survey_w[r] * seg(v, J + r);
+    }
+    for (const auto& [id, d] : drones) {
+      add(d.offset, d.offset, w.prior0 * I);
+      g.segment<2>(static_cast<Eigen::Index>(2 * d.offset)) += w.prior0 * seg(v, d.offset);
+      for (size_t k = 0; k + 1 < d.knots; ++k) {
+        const size_t a = d.offset + k, b = a + 1;
+        const Eigen::Vector2d e = seg(v, b) - w.phi * seg(v, a);
+        const double ps = w.prior_step * step_w(std::sqrt(w.prior_step) * e.norm());
+        add(a, a, ps * w.phi * w.phi * I);
+        add(a, b, -ps * w.phi * I);
+        add(b, a, -ps * w.phi * I);
+        add(b, b, ps * I);
+        g.segment<2>(static_cast<Eigen::Index>(2 * a)) += -ps * w.phi * e;
+        g.segment<2>(static_cast<Eigen::Index>(2 * b)) += ps * e;
+      }
+    }
+    Sparse H(n, n);
+    H.setFromTriplets(trip.begin(), trip.end());
+    return H;
+  }
+
+  // Damped Gauss-Newton (step halving) from x0 under GPS model t; the Laplace evidence at the end.
+  FitResult fit(const Theta& t, const Eigen::VectorXd& x0) const {
+    const Weights w = weights(t);
+    FitResult out;
+    out.x = x0;
+    double c0 = cost(out.x, w);
+    Eigen::SimplicialLDLT<Sparse> ldlt;
+    Eigen::VectorXd g;
+    for (; out.iterations < max_iterations; ++out.iterations) {
+      const Sparse H = normal_equations(out.x, w, g);
+      if (out.iterations == 0) ldlt.analyzePattern(H);
+      ldlt.factorize(H);
+      if (ldlt.info() != Eigen::Success) return out;
+      const Eigen::VectorXd step = ldlt.solve(-g);
+      if (!step.allFinite()) return out;
+      double alpha = 1;
+      bool decreased = false;
+      Eigen::VectorXd next;
+      double c1 = c0;
+      for (int k = 0; k < 30; ++k, alpha /= 2) {
+        next = out.x + alpha * step;
+        c1 = cost(next, w);
+        if (c1 <= c0) {
+          decreased = true;
+          break;
+        }
+      }
+      if (!decreased) {
+        out.converged = true;
+        break;
+      }
+      const double moved = (alpha * step).cwiseAbs().maxCoeff();
+      const double gained = c0 - c1;
+      out.x = next;
+      c0 = c1;
+      // Converged: a micrometre step, or (IRLS converges linearly) a cost that no longer moves.
+      if (moved < 1e-6 || gained < 1e-10 * (1 + c0)) {
+        out.converged = true;
+        break;
+      }
+    }
+    out.cost = c0;
+    if (!out.converged || !out.x.allFinite()) return out;
+    // Laplace: log Z = -C(x*) - sum log sigma_i (range and ground likelihood normalisers)
+    //                 + 1/2 log det P_prior(knots) - 1/2 log det H, constants dropped.
+    const Sparse H = normal_equations(out.x, w, g);
+    ldlt.factorize(H);
+    if (ldlt.info() != Eigen::Success) {
+      out.converged = false;
+      return out;
+    }
+    const double logdet_h = ldlt.vectorD().array().log().sum();
+    double z = -out.cost - 0.5 * logdet_h;
+    for (double s : w.sig) z -= std::log(s);
+    z -= 2.0 * static_cast<double>(gobs.size()) * std::log(t.sw);
+    for (const auto& [id, d] : drones)
+      z += std::log(w.prior0) + static_cast<double>(d.knots - 1) * std::log(w.prior_step);  // 2 axes / 2
+    out.log_evidence = std::isfinite(z) ? z : -std::numeric_limits<double>::infinity();
+    return out;
+  }
+};
+
+std::string fmt_model(const GpsModel& m) {
+  return detail::format("GPS model drift %.2f m tau %.0f s, white %.2f m", m.drift_sigma_m, m.correlation_s,
+                        m.white_sigma_m);
 }
 
 }  // namespace
@@ -61,15 +284,22 @@ Measurement DriftTrack::corrected(const Measurement& m, double gd_height_m) cons
 }
 
 std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds, const DriftParams& p,
-                                         std::span<const DriftFix> fixes) {
-  if (!(p.correlation_s > 0) || !(p.knot_spacing_s > 0) || gds.empty()) return std::nullopt;
+                                         std::span<const GroundReference> references, std::string* why_not,
+                                         const GpsModel* start_model) {
+  auto fail = [&](std::string why) -> std::optional<DriftTrack> {
+    if (why_not) *why_not = std::move(why);
+    return std::nullopt;
+  };
+  if (!(p.correlation_s > 0)) return fail("off (drift_correlation_s 0)");
+  if (!(p.knot_spacing_s > 0) || gds.empty()) return fail("no GDs");
   const AlgorithmParams& ap0 = gds.front().params;
-  const double sigma = rolling_sigma_m(ap0);
-  if (!(sigma > 0)) return std::nullopt;
-  const double phi = std::exp(-p.knot_spacing_s / p.correlation_s);
-  // Within a knot interval the Gauss-Markov drift departs from the straight line between its ends
-  // like a Brownian bridge of diffusion 2 sigma^2 / tau: mean variance sigma^2 spacing / (3 tau).
-  const double sigma_lin = sigma * std::sqrt(p.knot_spacing_s / (3 * p.correlation_s));
+  const double sigma_cfg = rolling_sigma_m(ap0);
+  if (!(sigma_cfg > 0)) return fail("no GPS accuracy (gamma_d) known");
+
+  Problem P;
+  P.ap = ap0;
+  P.knot_spacing_s = p.knot_spacing_s;
+  P.max_iterations = p.max_iterations;
 
   // GDs with a robust fit: the starting positions.
   std::vector<Eigen::Vector2d> start;
@@ -81,205 +311,245 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
       gd_of.push_back(j);
     }
   }
-  const size_t J = start.size();
-  if (J < std::max<size_t>(p.min_gds, 1)) return std::nullopt;
+  P.J = start.size();
+  if (P.J < std::max<size_t>(p.min_gds, 1))
+    return fail(detail::format("%zu GDs localizable by robust, needs %zu", P.J, std::max<size_t>(p.min_gds, 1)));
 
   // The drones' time spans over the measurements in use.
-  std::map<std::string, DroneBlock, std::less<>> drones;
-  for (size_t b = 0; b < J; ++b) {
+  for (size_t b = 0; b < P.J; ++b) {
     const auto& g = gds[gd_of[b]];
     for (const Measurement& m : g.measurements) {
       if (!robust_usable(m, g.params)) continue;
-      auto [it, fresh] = drones.try_emplace(m.drone_id, DroneBlock{m.drone_id, m.stamp_ns, m.stamp_ns});
+      auto [it, fresh] = P.drones.try_emplace(m.drone_id, DroneBlock{m.drone_id, m.stamp_ns, m.stamp_ns});
       it->second.t0_ns = std::min(it->second.t0_ns, m.stamp_ns);
       it->second.t1_ns = std::max(it->second.t1_ns, m.stamp_ns);
     }
   }
-  std::vector<const DriftFix*> used_fixes;
-  for (const DriftFix& f : fixes) {
-    const auto it = drones.find(f.drone_id);
-    if (it == drones.end() || !f.drift_m.allFinite() || !(f.sigma_m > 0)) continue;
-    it->second.t0_ns = std::min(it->second.t0_ns, f.stamp_ns);
-    it->second.t1_ns = std::max(it->second.t1_ns, f.stamp_ns);
-    used_fixes.push_back(&f);
+
+  // The references: each one's mean offset judged against the configured GPS model (the ranges
+  // cannot tell the drift's absolute level, so a learnt one cannot judge it). A drone's references
+  // that all fail are a launch elsewhere; one failing while another fits is kept when a GPS three
+  // times worse would explain it (the drift grew during the flight), else it is a landing elsewhere.
+  std::vector<ReferenceCheck> checks;
+  std::vector<const GroundReference*> used_refs;
+  {
+    std::map<std::string, std::vector<size_t>, std::less<>> by_drone;
+    for (const GroundReference& r : references) {
+      ReferenceCheck c;
+      c.drone_id = r.drone_id;
+      c.phase = r.phase;
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      for (const auto& [t, xy] : r.samples)
+        if (xy.allFinite()) {
+          sum += xy;
+          ++c.samples;
+        }
+      checks.push_back(c);
+      if (c.samples == 0 || !(r.survey_sigma_m > 0)) {
+        checks.back().why = "no usable samples";
+        continue;
+      }
+      if (P.drones.find(r.drone_id) == P.drones.end()) {
+        checks.back().why = "drone without measurements";
+        continue;
+      }
+      checks.back().mean_m = sum / static_cast<double>(c.samples);
+      double var = 0;
+      for (const auto& [t, xy] : r.samples)
+        if (xy.allFinite()) var += (xy - checks.back().mean_m).squaredNorm();
+      var = c.samples > 1 ? var / (2.0 * static_cast<double>(c.samples - 1)) : 0;  // per axis
+      const double s2 = sigma_cfg * sigma_cfg + var / static_cast<double>(c.samples) +
+                        r.survey_sigma_m * r.survey_sigma_m;
+      checks.back().chi2 = checks.back().mean_m.squaredNorm() / s2;
+      by_drone[r.drone_id].push_back(checks.size() - 1);
+    }
+    for (auto& [id, idx] : by_drone) {
+      const bool any_fits = std::any_of(idx.begin(), idx.end(), [&](size_t i) { return checks[i].chi2 <= kReferenceChi2; });
+      for (size_t i : idx) {
+        ReferenceCheck& c = checks[i];
+        const double off = c.mean_m.norm();
+        if (c.chi2 <= kReferenceChi2) {
+          c.used = true;
+        } else if (!any_fits) {
+          c.why = detail::format("launch elsewhere: on the ground %.2f m from the take-off point, beyond "
+                                 "the GPS model (chi2 %.0f)", off, c.chi2);
+        } else if (c.chi2 <= 9 * kReferenceChi2) {
+          c.used = true;  // within a 3x worse GPS: drift that grew
+        } else {
+          c.why = detail::format("%s elsewhere: %.2f m from the take-off point while the other "
+                                 "reference fits", c.phase == "after landing" ? "landing" : "standing",
+                                 off);
+        }
+      }
+    }
+    for (size_t i = 0; i < references.size(); ++i)
+      if (checks[i].used) used_refs.push_back(&references[i]);
   }
-  size_t next_block = J;
-  for (auto& [id, d] : drones) {
+  P.R = used_refs.size();
+  for (const GroundReference* r : used_refs) {
+    DroneBlock& d = P.drones.at(r->drone_id);
+    for (const auto& [t, xy] : r->samples) {
+      if (!xy.allFinite()) continue;
+      d.t0_ns = std::min(d.t0_ns, t);
+      d.t1_ns = std::max(d.t1_ns, t);
+    }
+    P.survey_w.push_back(1 / (r->survey_sigma_m * r->survey_sigma_m));
+  }
+  size_t next_block = P.J + P.R;
+  for (auto& [id, d] : P.drones) {
     d.offset = next_block;
     d.knots = static_cast<size_t>(std::floor(ns_to_s(d.t1_ns - d.t0_ns) / p.knot_spacing_s)) + 2;
     next_block += d.knots;
   }
-  const auto n = static_cast<Eigen::Index>(2 * next_block);
+  P.n = static_cast<Eigen::Index>(2 * next_block);
+  auto knot_of = [&](const DroneBlock& d, int64_t t, double* a) {
+    const double u = ns_to_s(t - d.t0_ns) / p.knot_spacing_s;
+    const auto k = std::min(static_cast<size_t>(std::max(0.0, u)), d.knots - 2);
+    *a = std::clamp(u - static_cast<double>(k), 0.0, 1.0);
+    return d.offset + k;
+  };
 
-  std::vector<Obs> obs;
-  for (size_t b = 0; b < J; ++b) {
+  for (size_t b = 0; b < P.J; ++b) {
     const auto& g = gds[gd_of[b]];
     AlgorithmParams wp = g.params;
     wp.drift_corrected = true;
-    wp.drift_sigma_xy_m = sigma_lin;
+    wp.drift_sigma_xy_m = 0;
     for (const Measurement& m : g.measurements) {
       if (!robust_usable(m, g.params)) continue;
-      const DroneBlock& d = drones.at(m.drone_id);
-      const double u = ns_to_s(m.stamp_ns - d.t0_ns) / p.knot_spacing_s;
-      const auto k = std::min(static_cast<size_t>(std::max(0.0, u)), d.knots - 2);
-      obs.push_back({&m, b, d.offset + k, std::clamp(u - static_cast<double>(k), 0.0, 1.0),
-                     g.params.gd_height_m, measurement_sigma_m(m, wp),
-                     m.slant_m - range_error(m, g.params).bias_m});
+      const DroneBlock& d = P.drones.at(m.drone_id);
+      double a = 0;
+      const size_t knot = knot_of(d, m.stamp_ns, &a);
+      const double s0 = measurement_sigma_m(m, wp);
+      const double gs = m.ground_m / std::max(m.slant_m, 1e-6);
+      P.obs.push_back({&m, b, knot, a, g.params.gd_height_m, s0 * s0, gs * gs,
+                       m.slant_m - range_error(m, g.params).bias_m});
     }
   }
-  if (obs.size() < 3 * J) return std::nullopt;
-
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
-  for (size_t b = 0; b < J; ++b) x.segment<2>(static_cast<Eigen::Index>(2 * b)) = start[b];
-
-  const double prior0 = 1 / (sigma * sigma);
-  const double prior_step = 1 / (sigma * sigma * (1 - phi * phi));
-  auto seg = [](const Eigen::VectorXd& v, size_t block) {
-    return v.segment<2>(static_cast<Eigen::Index>(2 * block));
-  };
-  auto residual = [&](const Obs& o, const Eigen::VectorXd& v, Eigen::Vector2d* u_out) {
-    const Eigen::Vector2d d = (1 - o.a) * seg(v, o.knot) + o.a * seg(v, o.knot + 1);
-    Eigen::Vector3d D = o.m->waypoint_m;
-    D.head<2>() -= d + seg(v, o.gd);
-    D.z() -= o.height_m;
-    const double rho = std::max(D.norm(), 1e-9);
-    if (u_out) *u_out = D.head<2>() / rho;
-    return rho - o.slant_m;
-  };
-  struct Fix {
-    size_t knot;
-    double a, weight;
-    Eigen::Vector2d drift_m;
-  };
-  std::vector<Fix> fix_obs;
-  for (const DriftFix* f : used_fixes) {
-    const DroneBlock& d = drones.at(f->drone_id);
-    const double u = ns_to_s(f->stamp_ns - d.t0_ns) / p.knot_spacing_s;
-    const auto k = std::min(static_cast<size_t>(std::max(0.0, u)), d.knots - 2);
-    fix_obs.push_back({d.offset + k, std::clamp(u - static_cast<double>(k), 0.0, 1.0),
-                       1 / (f->sigma_m * f->sigma_m), f->drift_m});
+  if (P.obs.size() < 3 * P.J) return fail("too few usable measurements");
+  for (size_t r = 0; r < used_refs.size(); ++r) {
+    const DroneBlock& d = P.drones.at(used_refs[r]->drone_id);
+    for (const auto& [t, xy] : used_refs[r]->samples) {
+      if (!xy.allFinite()) continue;
+      double a = 0;
+      const size_t knot = knot_of(d, t, &a);
+      P.gobs.push_back({r, knot, a, xy});
+    }
   }
-  auto fix_residual = [&](const Fix& f, const Eigen::VectorXd& v) -> Eigen::Vector2d {
-    return (1 - f.a) * seg(v, f.knot) + f.a * seg(v, f.knot + 1) - f.drift_m;
-  };
-  auto cost = [&](const Eigen::VectorXd& v) {
-    double c = 0;
-    for (const Fix& f : fix_obs) c += 0.5 * f.weight * fix_residual(f, v).squaredNorm();
-    for (const Obs& o : obs) c += robust_rho(residual(o, v, nullptr) / o.sigma_m, ap0);
-    for (const auto& [id, d] : drones) {
-      c += 0.5 * prior0 * seg(v, d.offset).squaredNorm();
-      for (size_t k = 0; k + 1 < d.knots; ++k)
-        c += 0.5 * prior_step * (seg(v, d.offset + k + 1) - phi * seg(v, d.offset + k)).squaredNorm();
-    }
-    return c;
-  };
 
-  using Sparse = Eigen::SparseMatrix<double>;
-  std::vector<Eigen::Triplet<double>> trip;
-  Eigen::VectorXd g(n);
-  // Normal equations at v with the robust weights there: H (into trip) and gradient g.
-  auto normal_equations = [&](const Eigen::VectorXd& v, bool robust_weights) {
-    trip.clear();
-    g.setZero();
-    auto add = [&](size_t bi, size_t bj, const Eigen::Matrix2d& m) {
-      for (int r = 0; r < 2; ++r)
-        for (int c = 0; c < 2; ++c)
-          if (m(r, c) != 0)
-            trip.emplace_back(static_cast<int>(2 * bi) + r, static_cast<int>(2 * bj) + c, m(r, c));
-    };
-    for (const Obs& o : obs) {
-      Eigen::Vector2d u;
-      const double r = residual(o, v, &u);
-      const double w = (robust_weights ? robust_w(r / o.sigma_m, ap0) : 1.0) / (o.sigma_m * o.sigma_m);
-      // d r / d p = d r / d knot-sum = -u; the knots share it by (1 - a, a).
-      const size_t blocks[3] = {o.gd, o.knot, o.knot + 1};
-      const double coef[3] = {-1.0, -(1 - o.a), -o.a};
-      const Eigen::Matrix2d uu = u * u.transpose();
-      for (int i = 0; i < 3; ++i) {
-        g.segment<2>(static_cast<Eigen::Index>(2 * blocks[i])) += w * r * coef[i] * u;
-        for (int j = 0; j < 3; ++j) add(blocks[i], blocks[j], w * coef[i] * coef[j] * uu);
-      }
-    }
-    const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
-    for (const Fix& f : fix_obs) {
-      const Eigen::Vector2d e = fix_residual(f, v);
-      const size_t blocks[2] = {f.knot, f.knot + 1};
-      const double coef[2] = {1 - f.a, f.a};
-      for (int i = 0; i < 2; ++i) {
-        g.segment<2>(static_cast<Eigen::Index>(2 * blocks[i])) += f.weight * coef[i] * e;
-        for (int j = 0; j < 2; ++j) add(blocks[i], blocks[j], f.weight * coef[i] * coef[j] * I);
-      }
-    }
-    for (const auto& [id, d] : drones) {
-      add(d.offset, d.offset, prior0 * I);
-      g.segment<2>(static_cast<Eigen::Index>(2 * d.offset)) += prior0 * seg(v, d.offset);
-      for (size_t k = 0; k + 1 < d.knots; ++k) {
-        const size_t a = d.offset + k, b = a + 1;
-        const Eigen::Vector2d e = seg(v, b) - phi * seg(v, a);
-        add(a, a, prior_step * phi * phi * I);
-        add(a, b, -prior_step * phi * I);
-        add(b, a, -prior_step * phi * I);
-        add(b, b, prior_step * I);
-        g.segment<2>(static_cast<Eigen::Index>(2 * a)) += -prior_step * phi * e;
-        g.segment<2>(static_cast<Eigen::Index>(2 * b)) += prior_step * e;
-      }
-    }
-    Sparse H(n, n);
-    H.setFromTriplets(trip.begin(), trip.end());
-    return H;
-  };
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(P.n);
+  for (size_t b = 0; b < P.J; ++b) x0.segment<2>(static_cast<Eigen::Index>(2 * b)) = start[b];
 
-  DriftTrack out;
-  double c0 = cost(x);
+  // The GPS model: the evidence's coordinate search over a grid around the configured one.
+  const double tau_cfg = p.correlation_s;
+  const std::vector<double> sgm_grid = {0.03, 0.1, 0.2, 0.35, 0.5, 0.7, 1, 1.4, 2, 3};
+  const std::vector<double> tau_grid = {1.0 / 6, 1.0 / 3, 1, 2, 4, 10, 30};
+  const std::vector<double> sw_grid = {0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1, 1.4, 2};
+  Theta best{sigma_cfg, tau_cfg, 0.05 * sigma_cfg};
+  if (start_model && start_model->drift_sigma_m > 0 && start_model->correlation_s > 0 &&
+      start_model->white_sigma_m > 0)
+    best = {start_model->drift_sigma_m, start_model->correlation_s, start_model->white_sigma_m};
+  std::map<std::tuple<double, double, double>, FitResult> tried;
+  static const bool debug = std::getenv("UAVLOC_DRIFT_DEBUG") != nullptr;
+  auto evaluate = [&](const Theta& t, const Eigen::VectorXd& from) -> const FitResult& {
+    auto it = tried.find(t.key());
+    if (it == tried.end()) {
+      it = tried.emplace(t.key(), P.fit(t, from)).first;
+      if (debug)
+        std::fprintf(stderr, "drift model: gm %.3f tau %.1f white %.3f: log Z %.2f%s (%d it)\n", t.sgm, t.tau,
+                     t.sw, it->second.log_evidence, it->second.converged ? "" : " not converged",
+                     it->second.iterations);
+    }
+    return it->second;
+  };
+  if (debug) {
+    if (const char* forced = std::getenv("UAVLOC_DRIFT_THETA")) {  // debugging: "gm,tau,white" first
+      Theta t = best;
+      if (std::sscanf(forced, "%lf,%lf,%lf", &t.sgm, &t.tau, &t.sw) == 3) evaluate(t, x0);
+    }
+  }
+  FitResult best_fit = evaluate(best, x0);
+  if (!best_fit.converged) {
+    // From the per-GD fits the configured model must converge; if not, nothing else is trusted.
+    Theta cfg{sigma_cfg, tau_cfg, 0.05 * sigma_cfg};
+    best = cfg;
+    best_fit = evaluate(cfg, x0);
+    if (!best_fit.converged) return fail("the joint fit did not converge");
+  }
+  if (p.learn) {
+    // A coarse grid over the two levels first (drift and white trade against each other: a
+    // coordinate search from one end can stop on the wrong ridge), then coordinate refinement.
+    {
+      const Eigen::VectorXd from = best_fit.x;
+      Theta coarse_best = best;
+      for (double fg : {0.03, 0.2, 0.5, 1.0, 2.0})
+        for (double fw : {0.05, 0.2, 0.5, 1.0}) {
+          const Theta t{fg * sigma_cfg, best.tau, fw * sigma_cfg};
+          const FitResult& r = evaluate(t, from);
+          if (r.converged && r.log_evidence > best_fit.log_evidence + 1e-9) {
+            best_fit = r;
+            coarse_best = t;
+          }
+        }
+      best = coarse_best;
+    }
+    for (int round = 0; round < 2; ++round) {
+      bool moved = false;
+      for (int axis = 0; axis < 3; ++axis) {
+        const std::vector<double>& grid = axis == 0 ? sgm_grid : axis == 1 ? tau_grid : sw_grid;
+        const Eigen::VectorXd from = best_fit.x;
+        Theta axis_best = best;
+        for (double f : grid) {
+          Theta t = best;
+          if (axis == 0) t.sgm = f * sigma_cfg;
+          if (axis == 1) t.tau = f * tau_cfg;
+          if (axis == 2) t.sw = f * sigma_cfg;
+          const FitResult& r = evaluate(t, from);
+          if (r.converged && r.log_evidence > best_fit.log_evidence + 1e-9) {
+            best_fit = r;
+            axis_best = t;
+            moved = true;
+          }
+        }
+        best = axis_best;
+      }
+      if (!moved) break;
+    }
+  }
+
+  // The model check: whitened residuals the model explains (robust-weighted chi-square per
+  // measurement near 1; far above, the model is wrong and its covariance would lie).
+  const Problem::Weights w = P.weights(best);
+  const Eigen::VectorXd& x = best_fit.x;
+  double chi2 = 0, rss = 0;
+  for (size_t i = 0; i < P.obs.size(); ++i) {
+    const double r = P.residual(P.obs[i], x, nullptr);
+    const double u = r / w.sig[i];
+    chi2 += P.wgt(u) * u * u;
+    rss += r * r;
+  }
+  chi2 /= static_cast<double>(P.obs.size());
+  if (chi2 > 4)
+    return fail(detail::format("the joint model does not explain the ranges (chi2 %.1f per measurement "
+                               "under the best %s)", chi2, fmt_model({best.sgm, best.tau, best.sw}).c_str()));
+
+  // Covariance: at the learnt model, or, with no reference, with the drift's level at least the
+  // configured one (the ranges cannot observe it, so a small learnt level would be overconfident).
+  Theta cov_model = best;
+  if (P.R == 0) cov_model.sgm = std::max(best.sgm, sigma_cfg);
+  const Problem::Weights wc = P.weights(cov_model);
+  Eigen::VectorXd g;
+  const Sparse H = P.normal_equations(x, wc, g);
   Eigen::SimplicialLDLT<Sparse> ldlt;
-  bool converged = false;
-  int it = 0;
-  for (; it < p.max_iterations; ++it) {
-    const Sparse H = normal_equations(x, true);
-    if (it == 0) ldlt.analyzePattern(H);
-    ldlt.factorize(H);
-    if (ldlt.info() != Eigen::Success) return std::nullopt;
-    const Eigen::VectorXd step = ldlt.solve(-g);
-    if (!step.allFinite()) return std::nullopt;
-    double alpha = 1;
-    bool decreased = false;
-    Eigen::VectorXd next;
-    double c1 = c0;
-    for (int k = 0; k < 30; ++k, alpha /= 2) {
-      next = x + alpha * step;
-      c1 = cost(next);
-      if (c1 <= c0) {
-        decreased = true;
-        break;
-      }
-    }
-    if (!decreased) {
-      converged = true;
-      break;
-    }
-    const double moved = (alpha * step).cwiseAbs().maxCoeff();
-    x = next;
-    c0 = c1;
-    if (moved < 1e-6) {
-      converged = true;
-      break;
-    }
-  }
-  if (!converged || !x.allFinite()) return std::nullopt;
-
-  // Marginal covariance of each GD: its 2x2 block of H^-1 (final robust weights); the conditional
-  // one (drift known) is the inverse of its own block of H.
-  const Sparse H = normal_equations(x, true);
-  ldlt.factorize(H);
-  if (ldlt.info() != Eigen::Success) return std::nullopt;
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(2 * J));
+  ldlt.compute(H);
+  if (ldlt.info() != Eigen::Success) return fail("singular joint normal equations");
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(P.n, static_cast<Eigen::Index>(2 * P.J));
   for (Eigen::Index c = 0; c < E.cols(); ++c) E(c, c) = 1;
   const Eigen::MatrixXd Hinv_cols = ldlt.solve(E);
-  const Eigen::MatrixXd Hd(H.topLeftCorner(static_cast<Eigen::Index>(2 * J), static_cast<Eigen::Index>(2 * J)));
+  const auto nJ = static_cast<Eigen::Index>(2 * P.J);
+  const Eigen::MatrixXd Hd(H.topLeftCorner(nJ, nJ));
 
-  double rss = 0;
-  for (const Obs& o : obs) rss += std::pow(residual(o, x, nullptr), 2);
-  for (size_t b = 0; b < J; ++b) {
+  DriftTrack out;
+  for (size_t b = 0; b < P.J; ++b) {
     const auto i = static_cast<Eigen::Index>(2 * b);
     GdDrift gdr;
     gdr.xy_m = x.segment<2>(i);
@@ -289,21 +559,32 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(gdr.marginal_cov_m2 - conditional);
     const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
     gdr.common_cov_m2 = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
-    for (const Obs& o : obs) gdr.measurements += o.gd == b ? 1 : 0;
+    for (const Obs& o : P.obs) gdr.measurements += o.gd == b ? 1 : 0;
     out.gds.emplace(std::string(gds[gd_of[b]].gd_id), gdr);
   }
-  for (const auto& [id, d] : drones) {
+  for (const auto& [id, d] : P.drones) {
     DroneDrift dd;
     dd.t0_ns = d.t0_ns;
     dd.spacing_s = p.knot_spacing_s;
     for (size_t k = 0; k < d.knots; ++k) dd.knots.push_back(seg(x, d.offset + k));
     out.drones.emplace(id, std::move(dd));
   }
-  out.sigma_lin_m = sigma_lin;
-  out.measurements = obs.size();
-  out.fixes = fix_obs.size();
-  out.iterations = it + 1;
-  out.rms_residual_m = std::sqrt(rss / static_cast<double>(obs.size()));
+  out.sigma_lin_m = P.sigma_xy(cov_model);
+  out.measurements = P.obs.size();
+  out.fixes = P.gobs.size();
+  out.iterations = best_fit.iterations;
+  out.rms_residual_m = std::sqrt(rss / static_cast<double>(P.obs.size()));
+  out.chi2_per_measurement = chi2;
+  out.model = {best.sgm, best.tau, best.sw};
+  out.log_evidence = best_fit.log_evidence;
+  out.models_tried = static_cast<int>(tried.size());
+  out.referenced = P.R > 0;
+  out.references = std::move(checks);
+  out.note = fmt_model(out.model);
+  if (!out.referenced)
+    out.note += "; no ground reference: the translation common to all GDs rests on the GPS prior";
+  for (const ReferenceCheck& c : out.references)
+    if (!c.used) out.note += "; " + c.drone_id + " " + c.phase + " dropped (" + c.why + ")";
   return out;
 }
 

@@ -62,18 +62,31 @@ void Localizer::add(Measurement m) {
 }
 
 void Localizer::add_pose(const std::string& drone_id, const Pose& pose) {
-  if (params_.takeoff_at_home && pose.usable) {
-    Takeoff& t = takeoffs_[drone_id];
-    if (pose.enu_m.z() > params_.takeoff_airborne_z_m &&
-        (!t.first_airborne_ns || pose.stamp_ns < *t.first_airborne_ns)) {
-      t.first_airborne_ns = pose.stamp_ns;
-      t.ground.erase(t.ground.lower_bound(pose.stamp_ns), t.ground.end());
-    } else if (pose.enu_m.z() < params_.takeoff_ground_z_m &&
-               (!t.first_airborne_ns || pose.stamp_ns < *t.first_airborne_ns)) {
-      t.ground[pose.stamp_ns] = pose.enu_m.head<2>();
-      constexpr size_t kKeep = 1000;  // the latest ones are the ones that matter
-      if (t.ground.size() > kKeep) t.ground.erase(t.ground.begin());
-      drift_dirty_ = true;
+  if (params_.takeoff_at_home && pose.usable && pose.enu_m.allFinite()) {
+    GroundPhases& g = ground_[drone_id];
+    const int64_t t = pose.stamp_ns;
+    const int64_t window_ns = s_to_ns(params_.reference_window_s);
+    if (pose.enu_m.z() > params_.takeoff_airborne_z_m) {
+      if (!g.first_airborne_ns || t < *g.first_airborne_ns) {
+        g.first_airborne_ns = t;
+        g.before.erase(g.before.lower_bound(t), g.before.end());
+      }
+      if (!g.last_airborne_ns || t > *g.last_airborne_ns) {
+        g.last_airborne_ns = t;
+        g.after.erase(g.after.begin(), g.after.upper_bound(t));
+      }
+    } else if (pose.enu_m.z() < params_.takeoff_ground_z_m) {
+      if (!g.first_airborne_ns || t < *g.first_airborne_ns) {
+        g.before[t] = pose.enu_m.head<2>();
+        // Only the last window before takeoff: the drift then is what the flight's knots meet.
+        const int64_t newest = g.before.rbegin()->first;
+        g.before.erase(g.before.begin(), g.before.lower_bound(newest - window_ns));
+        drift_dirty_ = true;
+      } else if (g.last_airborne_ns && t > *g.last_airborne_ns &&
+                 (g.after.empty() || t - g.after.begin()->first <= window_ns)) {
+        g.after[t] = pose.enu_m.head<2>();  // the first window after landing
+        drift_dirty_ = true;
+      }
     }
   }
   for (Measurement& m : associator_.add_pose(drone_id, pose)) add(std::move(m));
@@ -144,18 +157,35 @@ Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
       ap.drift_sigma_xy_m = drift_->sigma_lin_m;
       ap.drift_cov_m2 = it->second.common_cov_m2;
       ap.drift_crb_m = std::sqrt(it->second.marginal_cov_m2.trace());
-      return a.fn(corrected, ap);
+      Result r = a.fn(corrected, ap);
+      if (auto* e = std::get_if<Estimate>(&r)) e->note = drift_->note;
+      return r;
     }
   }
-  return a.fn(ms, ap);
+  Result r = a.fn(ms, ap);
+  if (auto* e = std::get_if<Estimate>(&r); e && a.fn == &robust && drift_enabled_) {
+    e->note = drift_ ? "per-GD fit: not localizable in the joint drift fit"
+                     : "per-GD fit, no GPS drift correction: " +
+                           (drift_why_not_.empty() ? std::string("not estimated yet") : drift_why_not_);
+  }
+  return r;
 }
 
-std::vector<DriftFix> Localizer::takeoff_fixes() const {
-  std::vector<DriftFix> out;
-  for (const auto& [id, t] : takeoffs_) {
-    if (!t.first_airborne_ns || t.ground.empty()) continue;
-    const auto& [stamp, xy] = *t.ground.rbegin();  // HOME is the ENU origin
-    out.push_back({id, stamp, xy, params_.takeoff_sigma_m});
+std::vector<GroundReference> Localizer::ground_references() const {
+  std::vector<GroundReference> out;
+  auto add = [&](const std::string& id, const char* phase, const std::map<int64_t, Eigen::Vector2d>& samples) {
+    if (samples.empty()) return;
+    GroundReference r;
+    r.drone_id = id;
+    r.phase = phase;
+    r.survey_sigma_m = params_.takeoff_sigma_m;
+    for (const auto& [t, xy] : samples) r.samples.emplace_back(t, xy - params_.takeoff_point_m);
+    out.push_back(std::move(r));
+  };
+  for (const auto& [id, g] : ground_) {
+    if (!g.first_airborne_ns) continue;
+    add(id, "before takeoff", g.before);
+    add(id, "after landing", g.after);
   }
   return out;
 }
@@ -166,14 +196,26 @@ void Localizer::update_drift() {
   if (!drift_enabled_) return;
   std::vector<std::vector<Measurement>> storage(gds_.size());
   std::vector<GdMeasurementsRef> in;
-  size_t i = 0;
+  size_t i = 0, total = 0;
   for (auto& [id, gd] : gds_) {
     sort(gd);
     AlgorithmParams ap = params_.algorithm;
     ap.gd_height_m = gd.info.height_m;
     in.push_back({id, prepared(gd, storage[i++]), ap});
+    total += gd.measurements.size();
   }
-  drift_ = estimate_drift(in, params_.drift, takeoff_fixes());
+  // The GPS model is searched for the finals and whenever the data grew by half since the last
+  // search; in between the last model is refitted (the search costs tens of fits).
+  DriftParams dp = params_.drift;
+  const bool search = finalized_ || !learnt_model_ || 2 * total >= 3 * learnt_at_measurements_;
+  if (!search) dp.learn = false;
+  drift_why_not_.clear();
+  const std::vector<GroundReference> refs = ground_references();
+  drift_ = estimate_drift(in, dp, refs, &drift_why_not_, learnt_model_ ? &*learnt_model_ : nullptr);
+  if (drift_ && search && dp.learn) {
+    learnt_model_ = drift_->model;
+    learnt_at_measurements_ = total;
+  }
 }
 
 void Localizer::update_time_offset() {

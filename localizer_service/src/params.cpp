@@ -58,6 +58,15 @@ LocalizerParams params_from_config(const config::StationConfig& cfg, const Param
   for (const auto& d : cfg.drone()) home_from_autopilot = home_from_autopilot || d.home_from_autopilot();
   p.takeoff_at_home = l.takeoff_at_home() && !home_from_autopilot;
   p.takeoff_sigma_m = l.takeoff_position_sigma_m();
+  p.reference_window_s = l.reference_window_s() / opt.time_scale;
+  if (!(p.reference_window_s > 0))
+    throw std::invalid_argument("localizer.reference_window_s must be > 0");
+  p.drift.learn = l.learn_gps_model();
+  if (cfg.has_takeoff_point()) {
+    p.takeoff_point_m = Eigen::Vector2d(cfg.takeoff_point().x_m(), cfg.takeoff_point().y_m());
+    if (!p.takeoff_point_m.allFinite())
+      throw std::invalid_argument("takeoff_point: x_m and y_m must be finite");
+  }
   if (!(p.takeoff_sigma_m > 0))
     throw std::invalid_argument("localizer.takeoff_position_sigma_m must be > 0");
   if (p.drift.correlation_s < 0 || !(p.drift.knot_spacing_s > 0))

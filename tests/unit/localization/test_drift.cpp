@@ -25,7 +25,8 @@ struct DriftFlight {
   std::vector<std::vector<Measurement>> measured;  // per GD, canonical order
   AlgorithmParams params;
 
-  explicit DriftFlight(unsigned seed, double drift_scale = 1, double noise_m = 0.05) {
+  // white_m: an independent N(0, white_m) per axis on each reported position besides the drift.
+  explicit DriftFlight(unsigned seed, double drift_scale = 1, double noise_m = 0.05, double white_m = 0) {
     params.gamma_d_m = kGammaD_m;
     params.gamma_h_m = 0.15;
     params.eps_s_m = 0.10;
@@ -42,6 +43,7 @@ struct DriftFlight {
       drift.push_back(d);
       Eigen::Vector3d reported = path[i];
       reported.head<2>() += d;
+      if (white_m > 0) reported.head<2>() += white_m * Eigen::Vector2d(n01(rng), n01(rng));
       for (size_t j = 0; j < gds.size(); ++j) {
         if ((path[i].head<2>() - gds[j].head<2>()).norm() > 40) continue;
         const double s = (path[i] - gds[j]).norm() + noise_m * n01(rng);
@@ -81,7 +83,18 @@ struct DriftFlight {
     }
     return e;
   }
-  DriftFix fix_at_start() const { return {"drone1", 0, drift.front(), 0.01}; }
+  // The drone on its take-off point before the flight: `n` samples 0.1 s apart ending at the
+  // first waypoint, the drift then plus `white_m` noise, displaced by `offset`.
+  GroundReference reference_at_start(size_t n = 1, double white_m = 0, Eigen::Vector2d offset = {0, 0},
+                                     unsigned seed = 7) const {
+    GroundReference r{"drone1", "before takeoff", {}, 0.01};
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01(0, 1);
+    for (size_t i = 0; i < n; ++i)
+      r.samples.emplace_back(-static_cast<int64_t>(n - 1 - i) * kStepNs,
+                             drift.front() + offset + white_m * Eigen::Vector2d(n01(rng), n01(rng)));
+    return r;
+  }
 };
 
 DriftParams drift_params() {
@@ -136,10 +149,11 @@ TEST(Drift, ATakeoffFixPinsTheCommonTranslationAndTheTrack) {
   double sum_fixed = 0, sum_raw = 0;
   for (unsigned seed = 1; seed <= 4; ++seed) {
     const DriftFlight f(seed);
-    const DriftFix fix = f.fix_at_start();
+    const GroundReference fix = f.reference_at_start();
     const auto track = estimate_drift(f.refs(), drift_params(), std::span(&fix, 1));
     ASSERT_TRUE(track) << seed;
     EXPECT_EQ(track->fixes, 1u);
+    EXPECT_TRUE(track->referenced);
     const auto fixed = f.robust_errors(&*track);
     sum_fixed += rms(fixed);
     sum_raw += rms(f.robust_errors(nullptr));
@@ -150,7 +164,7 @@ TEST(Drift, ATakeoffFixPinsTheCommonTranslationAndTheTrack) {
       se += (dd.at(static_cast<int64_t>(i) * kStepNs) - f.drift[i]).squaredNorm();
       s0 += f.drift[i].squaredNorm();
     }
-    EXPECT_LT(std::sqrt(se / s0), 0.5) << seed;
+    EXPECT_LT(std::sqrt(se / s0), 0.55) << seed;  // (the model is learnt, not given)
     // The reported 95 % radius holds the error.
     for (size_t j = 0; j < fixed.size(); ++j) EXPECT_LT(fixed[j].norm(), 0.25) << seed << " GD" << j + 1;
   }
@@ -161,15 +175,72 @@ TEST(Drift, OffForWhiteErrorsOrASingleGd) {
   const DriftFlight f(1);
   DriftParams white = drift_params();
   white.correlation_s = 0;
-  EXPECT_FALSE(estimate_drift(f.refs(), white));
+  std::string why;
+  EXPECT_FALSE(estimate_drift(f.refs(), white, {}, &why));
+  EXPECT_NE(why.find("off"), std::string::npos) << why;
   const auto all = f.refs();
-  EXPECT_FALSE(estimate_drift(std::span(all).first(1), drift_params()));
-  // A fix of a drone without measurements is ignored.
-  const DriftFix other{"drone2", 0, {1, 1}, 0.01};
+  EXPECT_FALSE(estimate_drift(std::span(all).first(1), drift_params(), {}, &why));
+  EXPECT_NE(why.find("1 GDs localizable"), std::string::npos) << why;
+  // A reference of a drone without measurements is ignored.
+  const GroundReference other{"drone2", "before takeoff", {{0, {1, 1}}}, 0.01};
   const auto track = estimate_drift(all, drift_params(), std::span(&other, 1));
   ASSERT_TRUE(track);
   EXPECT_EQ(track->fixes, 0u);
+  EXPECT_FALSE(track->referenced);
   EXPECT_FALSE(track->drones.count("drone2"));
+  ASSERT_EQ(track->references.size(), 1u);
+  EXPECT_FALSE(track->references[0].used);
+}
+
+// A white GPS (no drift at all, 0.25 m per axis per pose) with 30 s of ground samples: the
+// evidence learns it (white part near the truth, Gauss-Markov level far below it), and robust on
+// the corrected waypoints is as good as without correction, with regions that hold.
+TEST(Drift, AWhiteGpsIsLearntAsWhite) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const DriftFlight f(seed, 0, 0.05, 0.25);
+    const GroundReference ref = f.reference_at_start(300, 0.25, {0, 0}, seed);
+    std::string why;
+    const auto track = estimate_drift(f.refs(), drift_params(), std::span(&ref, 1), &why);
+    ASSERT_TRUE(track) << seed << " " << why;
+    EXPECT_GT(track->model.white_sigma_m, 0.12) << seed << " " << track->note;
+    EXPECT_LT(track->model.white_sigma_m, 0.5) << seed << " " << track->note;
+    // Learnt as fast: white, or a "drift" decorrelating within a few knot intervals.
+    EXPECT_TRUE(track->model.drift_sigma_m < 0.5 * track->model.white_sigma_m ||
+                track->model.correlation_s <= 10)
+        << seed << " " << track->note;
+    const auto fixed = f.robust_errors(&*track);
+    const auto raw = f.robust_errors(nullptr);
+    EXPECT_LT(rms(fixed), 1.2 * rms(raw) + 0.01) << seed;
+  }
+}
+
+// The paper's Gauss-Markov drift (tau 30 s) is learnt as a drift: its level well above the white
+// part, a correlation time of the right order.
+TEST(Drift, AGaussMarkovGpsIsLearntAsADrift) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const DriftFlight f(seed);
+    const GroundReference ref = f.reference_at_start(100, 0, {0, 0}, seed);
+    const auto track = estimate_drift(f.refs(), drift_params(), std::span(&ref, 1));
+    ASSERT_TRUE(track) << seed;
+    EXPECT_GT(track->model.drift_sigma_m, 3 * track->model.white_sigma_m) << seed << " " << track->note;
+    EXPECT_GE(track->model.correlation_s, 10) << seed << " " << track->note;
+    EXPECT_LT(rms(f.robust_errors(&*track)), 0.15) << seed;
+  }
+}
+
+// The drone launched 6 m from the take-off point the localizer was told: the reference cannot be
+// GPS error; it is dropped and said so, and the estimates are not pulled 6 m.
+TEST(Drift, AReferenceTheGpsModelCannotExplainIsDropped) {
+  const DriftFlight f(2);
+  const GroundReference ref = f.reference_at_start(100, 0, {0, 6});
+  const auto track = estimate_drift(f.refs(), drift_params(), std::span(&ref, 1));
+  ASSERT_TRUE(track);
+  EXPECT_FALSE(track->referenced);
+  ASSERT_EQ(track->references.size(), 1u);
+  EXPECT_FALSE(track->references[0].used);
+  EXPECT_NE(track->references[0].why.find("launch elsewhere"), std::string::npos) << track->references[0].why;
+  EXPECT_NE(track->note.find("no ground reference"), std::string::npos) << track->note;
+  for (const auto& e : f.robust_errors(&*track)) EXPECT_LT(e.norm(), 1.0);
 }
 
 // --- the localizer: takeoff fixes from the poses, shards ---
@@ -222,28 +293,46 @@ class LocalizerDrift : public ::testing::Test {
   }
 };
 
-TEST_F(LocalizerDrift, TheLastGroundPoseBeforeTakeoffIsTheFix) {
+TEST_F(LocalizerDrift, TheGroundPosesBeforeTakeoffAndAfterLandingAreTheReferences) {
   FakeClock clock{kT0};
   Localizer loc(infos(true), params, clock);
   feed(loc, clock);
-  // Back on the ground after the flight (landing): not a takeoff fix.
-  loc.add_pose("drone1", Pose{kT0 + 100'000 * kStepNs, Eigen::Vector3d(5, 5, 0), true});
-  const auto fixes = loc.takeoff_fixes();
-  ASSERT_EQ(fixes.size(), 1u);
-  EXPECT_EQ(fixes[0].stamp_ns, kT0);
-  EXPECT_LT((fixes[0].drift_m - flight.drift.front()).norm(), 1e-9);
+  // Back on the ground after the flight 7 m from HOME: a landing elsewhere, not a reference.
+  for (int i = 0; i < 5; ++i)
+    loc.add_pose("drone1", Pose{kT0 + (100'000 + i) * kStepNs, Eigen::Vector3d(5, 5, 0), true});
+  const auto refs = loc.ground_references();
+  ASSERT_EQ(refs.size(), 2u);
+  EXPECT_EQ(refs[0].phase, "before takeoff");
+  ASSERT_EQ(refs[0].samples.size(), 21u);
+  EXPECT_EQ(refs[0].samples.back().first, kT0);
+  EXPECT_LT((refs[0].samples.back().second - flight.drift.front()).norm(), 1e-9);
+  EXPECT_EQ(refs[1].phase, "after landing");
+  EXPECT_EQ(refs[1].samples.size(), 5u);
   const auto est = finals(loc, clock);
   ASSERT_EQ(est.size(), flight.gds.size());
   ASSERT_TRUE(loc.drift());
-  EXPECT_EQ(loc.drift()->fixes, 1u);
+  EXPECT_EQ(loc.drift()->fixes, 21u);
+  ASSERT_EQ(loc.drift()->references.size(), 2u);
+  EXPECT_TRUE(loc.drift()->references[0].used);
+  EXPECT_FALSE(loc.drift()->references[1].used);
+  EXPECT_NE(loc.drift()->references[1].why.find("landing elsewhere"), std::string::npos)
+      << loc.drift()->references[1].why;
   for (size_t j = 0; j < flight.gds.size(); ++j)
     EXPECT_LT((est.at("GD" + std::to_string(j + 1)) - flight.gds[j].head<2>()).norm(), 0.25) << j;
+
+  // A surveyed take-off point elsewhere: the references are measured from it.
+  params.takeoff_point_m = {3, -4};
+  FakeClock clock3{kT0};
+  Localizer moved(infos(true), params, clock3);
+  feed(moved, clock3);
+  ASSERT_EQ(moved.ground_references().size(), 1u);
+  EXPECT_LT((moved.ground_references()[0].samples.back().second - (flight.drift.front() - Eigen::Vector2d(3, -4))).norm(), 1e-9);
 
   params.takeoff_at_home = false;
   FakeClock clock2{kT0};
   Localizer no_fix(infos(true), params, clock2);
   feed(no_fix, clock2);
-  EXPECT_TRUE(no_fix.takeoff_fixes().empty());
+  EXPECT_TRUE(no_fix.ground_references().empty());
 }
 
 // A shard publishes its own GDs only, but corrects with the drift of all of them: its estimates

@@ -73,6 +73,9 @@ struct Estimate {
   // robust only: the Cramer-Rao bound of the geometry, sqrt(trace(FIM^-1)) (m, RMSE lower bound of
   // any unbiased estimator under the error model's independent per-measurement sigmas).
   double crb_m = std::numeric_limits<double>::quiet_NaN();
+  // What the estimate rests on when that is not the algorithm's plain model (robust: the GPS model
+  // learnt, references dropped, a fallback and why); empty otherwise.
+  std::string note;
 };
 
 struct NotLocalized {

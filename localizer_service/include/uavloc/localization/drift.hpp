@@ -16,8 +16,19 @@
 // knots (d_0 ~ N(0, sigma^2), d_k+1 - phi d_k ~ N(0, sigma^2 (1 - phi^2)), phi = exp(-spacing /
 // tau)). Gauss-Newton with step halving on the sparse normal equations (Eigen SimplicialLDLT),
 // started from each GD's `robust` fit without the correction and zero drift.
-// Known true positions of the drone (DriftFix, e.g. on HOME before takeoff) observe the drift
-// directly and pin that common translation.
+// Ground references (GroundReference: the drone standing on its surveyed take-off point before
+// takeoff and after landing) observe the drift directly and pin that common translation: every
+// reported ground pose is an observation d(t) + c + w of the drift, with c the reference's placement
+// error (a per-reference unknown of prior survey_sigma_m) and w the GPS's white part. A reference
+// the GPS model cannot explain (a mean offset beyond its 99.9 % region) is a launch or landing
+// elsewhere: dropped, and said so (ReferenceCheck).
+//
+// The GPS error model is learnt, not assumed: d is Gauss-Markov of sigma_gm and tau, plus white
+// noise of sigma_w per pose; (sigma_gm, tau, sigma_w) maximise the Laplace approximation of the
+// marginal likelihood (the evidence) over a grid around the configured values, by coordinate
+// search. A white GPS then learns sigma_gm ~ 0 (no drift to correct, lsq-like weighting), a slowly
+// drifting one a long tau. Without any reference the common translation rests on the prior, whose
+// level the ranges cannot observe: the covariance then uses max(learnt, configured) sigma_gm.
 //
 // Each GD's result carries the marginal covariance of its position under the model (the joint
 // inverse Hessian's 2x2 block) and the part of it the per-GD fit cannot see (marginal minus
@@ -37,11 +48,19 @@
 
 namespace uavloc::localization {
 
+// The drone's horizontal GPS error, per axis: Gauss-Markov drift plus white noise.
+struct GpsModel {
+  double drift_sigma_m = 0;  // stationary sigma of the Gauss-Markov part
+  double correlation_s = 30;  // its correlation time tau
+  double white_sigma_m = 0;  // independent per pose
+};
+
 struct DriftParams {
-  double correlation_s = 30;   // tau of the rolling error; <= 0: white, no drift estimated
+  double correlation_s = 30;   // the configured tau; <= 0: white, no drift estimated
   double knot_spacing_s = 2;
   int max_iterations = 30;
   size_t min_gds = 2;          // localizable GDs needed (one GD alone cannot tell drift from position)
+  bool learn = true;           // learn the GPS model (evidence search); false: the configured one
 };
 
 // One drone's estimated drift: d(t0 + k * spacing) = knots[k], linear in between, held at the ends.
@@ -59,27 +78,44 @@ struct GdDrift {
   size_t measurements = 0;
 };
 
+// The drone standing on its surveyed take-off point (before takeoff or after landing): each sample
+// is its reported horizontal position less that point, i.e. the GPS error then.
+struct GroundReference {
+  std::string drone_id;
+  std::string phase;  // "before takeoff", "after landing"
+  std::vector<std::pair<int64_t, Eigen::Vector2d>> samples;  // (stamp, reported - takeoff point)
+  double survey_sigma_m = 0.05;  // per axis: how well the drone stood on the point
+};
+
+// What became of one reference.
+struct ReferenceCheck {
+  std::string drone_id, phase;
+  size_t samples = 0;
+  Eigen::Vector2d mean_m = Eigen::Vector2d::Zero();
+  double chi2 = 0;  // of its mean under the configured GPS model (2 dof)
+  bool used = false;
+  std::string why;  // when not used
+};
+
 struct DriftTrack {
   std::map<std::string, DroneDrift, std::less<>> drones;
   std::map<std::string, GdDrift, std::less<>> gds;
-  double sigma_lin_m = 0;  // per-axis drift left within a knot interval (robust weights with it)
+  double sigma_lin_m = 0;  // per-axis waypoint error left per measurement (robust weights with it)
   size_t measurements = 0;
-  size_t fixes = 0;
+  size_t fixes = 0;        // ground reference samples used
   int iterations = 0;
   double rms_residual_m = 0;
+  double chi2_per_measurement = 0;  // whitened slant residuals, robust-weighted
+  GpsModel model;          // learnt (or configured when learning is off)
+  double log_evidence = 0;
+  int models_tried = 0;
+  bool referenced = false;  // some ground reference pinned the common translation
+  std::vector<ReferenceCheck> references;
+  std::string note;  // one line: the model and the references, for logs and estimates
 
   // The measurement with its waypoint corrected for the drone's drift (unchanged for a drone
   // without a track) and its ground distance recomputed.
   Measurement corrected(const Measurement& m, double gd_height_m) const;
-};
-
-// A direct observation of a drone's drift: at stamp_ns the drone's true horizontal position was
-// known (e.g. standing on HOME before takeoff), so its reported position minus that is the drift.
-struct DriftFix {
-  std::string drone_id;
-  int64_t stamp_ns = 0;
-  Eigen::Vector2d drift_m = Eigen::Vector2d::Zero();
-  double sigma_m = 0.05;  // per axis
 };
 
 struct GdMeasurementsRef {
@@ -88,11 +124,15 @@ struct GdMeasurementsRef {
   AlgorithmParams params;                     // with this GD's height
 };
 
-// nullopt when the drift is off (correlation_s <= 0), fewer than min_gds GDs are localizable by
-// `robust` or the joint fit fails. `fixes` of drones with measurements add their observation (the
-// drone's knots then start at the earliest fix): without any, the translation common to all GDs
-// and the drift rests on the prior alone.
+// nullopt (and *why_not says why) when the drift is off (correlation_s <= 0), fewer than min_gds
+// GDs are localizable by `robust`, or the joint fit fails its checks (does not converge, residuals
+// the model cannot explain). References of drones without measurements are ignored. `start`: a
+// GPS model to start the search from (the previous one), else the configured.
 std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds, const DriftParams& p,
-                                         std::span<const DriftFix> fixes = {});
+                                         std::span<const GroundReference> references = {},
+                                         std::string* why_not = nullptr, const GpsModel* start = nullptr);
+
+// The 99.9 % chi-square (2 dof) beyond which a reference is not GPS error.
+inline constexpr double kReferenceChi2 = 13.816;
 
 }  // namespace uavloc::localization

@@ -58,11 +58,14 @@ struct LocalizerParams {
   // waypoints; off when drift.correlation_s <= 0 (white rolling error) or robust is not selected.
   // Recomputed at most every provisional_period_s while measurements arrive, and for the finals.
   DriftParams drift;
-  // The drone takes off from HOME (the ENU origin, the config's surveyed point): its last reported
-  // position on the ground (z below takeoff_ground_z_m) before its first pose above
-  // takeoff_airborne_z_m is HOME plus the GPS drift then, a DriftFix of takeoff_sigma_m per axis.
+  // The drone takes off from and lands at takeoff_point (ENU; HOME, the origin, by default): its
+  // reported positions on the ground (z below takeoff_ground_z_m) within reference_window_s before
+  // its first pose above takeoff_airborne_z_m, and within reference_window_s after its last one,
+  // are that point plus the GPS error then: two GroundReferences of takeoff_sigma_m placement.
   bool takeoff_at_home = true;
+  Eigen::Vector2d takeoff_point_m = Eigen::Vector2d::Zero();
   double takeoff_sigma_m = 0.05;
+  double reference_window_s = 30;
   double takeoff_ground_z_m = 0.5;
   double takeoff_airborne_z_m = 2.0;
 };
@@ -112,8 +115,11 @@ class Localizer {
   // Re-estimates the drones' drift from every GD's measurements now (poll() does it when due).
   void update_drift();
   const std::optional<DriftTrack>& drift() const { return drift_; }
-  // The takeoff fixes (takeoff_at_home): one per drone seen on the ground and then airborne.
-  std::vector<DriftFix> takeoff_fixes() const;
+  // The ground references (takeoff_at_home): per drone seen airborne, its ground phase before
+  // takeoff and, once landed, the one after landing.
+  std::vector<GroundReference> ground_references() const;
+  // Why the joint drift estimate is not available (empty when it is, or when it is off).
+  const std::string& drift_unavailable() const { return drift_why_not_; }
 
  private:
   struct Gd {
@@ -138,12 +144,13 @@ class Localizer {
   Associator associator_;
   std::vector<const AlgorithmInfo*> algorithms_;
   std::map<std::string, Gd, std::less<>> gds_;
-  // Per drone: its usable poses on the ground before its first airborne one (stamp -> xy).
-  struct Takeoff {
-    std::map<int64_t, Eigen::Vector2d> ground;
-    std::optional<int64_t> first_airborne_ns;
+  // Per drone: its usable poses on the ground before its first airborne one and after its last
+  // airborne one (stamp -> reported xy), each within reference_window_s of the flight.
+  struct GroundPhases {
+    std::map<int64_t, Eigen::Vector2d> before, after;
+    std::optional<int64_t> first_airborne_ns, last_airborne_ns;
   };
-  std::map<std::string, Takeoff, std::less<>> takeoffs_;
+  std::map<std::string, GroundPhases, std::less<>> ground_;
   bool mission_done_ = false;
   int64_t final_due_ns_ = 0;
   bool finalized_ = false;
@@ -152,6 +159,9 @@ class Localizer {
   bool drift_dirty_ = false;  // measurements added since the last drift estimate
   std::optional<int64_t> drift_computed_ns_;
   std::optional<DriftTrack> drift_;
+  std::string drift_why_not_;
+  std::optional<GpsModel> learnt_model_;  // the last search's result, start of the next
+  size_t learnt_at_measurements_ = 0;
 };
 
 }  // namespace uavloc::localization
