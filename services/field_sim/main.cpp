@@ -5,7 +5,10 @@
 // UWB instrumental error (truncated Gaussian within eps_s), GPS rolling error and barometric
 // altitude error (Gauss-Markov within gamma_d / gamma_h 95 % of the time, or white noise), the A2G
 // link (LoS probability by elevation and environment, NLoS bias, 60 / 35 m ranges, dropouts), the
-// PANS tag (at most 4 anchors per epoch, epoch rate, UART latency) and MAVLink link loss. The true
+// PANS tag (at most 4 anchors per epoch, epoch rate, UART latency) and MAVLink link loss; and the
+// mismatch suite's error classes (issue 12: GPS random walk + bias, steps, white/Gauss-Markov
+// mixture; per-GD UWB range offsets and a range scale error; a launch point away from HOME, ground
+// dwell before takeoff and after landing, the autopilot's HOME at the launch point). The true
 // trajectory goes out on DDS topic DroneTruth (evaluation only). Several drones split the area,
 // one process per drone (--drones N --drone-index I). --static-experiment runs the paper's static
 // pole experiments instead (no network) and prints the Fig. 8 table.
@@ -58,6 +61,11 @@ struct Options {
   std::optional<double> gps_tau_s, baro_tau_s, nlos_bias_m, dropout, epoch_hz, uart_latency_ms;
   std::optional<double> link_loss_start_s, link_loss_duration_s;
   std::optional<unsigned> pans_max_anchors, drones;
+  // The mismatch suite (config simulation fields 16-26).
+  std::optional<double> gps_walk, gps_bias, gps_step, gps_white_fraction, anchor_bias, range_scale;
+  std::optional<unsigned> gps_steps;
+  std::optional<double> launch_east, launch_north, ground_dwell;
+  bool autopilot_home_at_launch = false;
   unsigned drone_index = 0;
   std::string drone;  // empty: drone_id_of(config, drone_index)
   bool static_experiment = false;
@@ -84,6 +92,18 @@ sim::SimSettings make_settings(const Options& o, const config::StationConfig& cf
   if (o.link_loss_start_s) s.link_loss_start_s = *o.link_loss_start_s;
   if (o.link_loss_duration_s) s.link_loss_duration_s = *o.link_loss_duration_s;
   if (o.drones) s.drones = *o.drones;
+  if (o.gps_walk) s.errors.gps_walk_m_per_sqrt_s = *o.gps_walk;
+  if (o.gps_bias) s.errors.gps_bias_m = *o.gps_bias;
+  if (o.gps_steps) s.errors.gps_steps = *o.gps_steps;
+  if (o.gps_step) s.errors.gps_step_m = *o.gps_step;
+  if (o.gps_white_fraction) s.errors.gps_white_fraction = *o.gps_white_fraction;
+  if (o.anchor_bias) s.link.anchor_bias_m = *o.anchor_bias;
+  if (o.range_scale) s.link.range_scale = *o.range_scale;
+  if (o.launch_east) s.path.home_xy.x() = *o.launch_east;
+  if (o.launch_north) s.path.home_xy.y() = *o.launch_north;
+  if (o.ground_dwell) s.ground_dwell_s = *o.ground_dwell;
+  if (o.autopilot_home_at_launch) s.autopilot_home_at_launch = true;
+  sim::validate(s);
   if (o.drone_index >= s.drones) {
     throw std::invalid_argument("--drone-index " + std::to_string(o.drone_index) + " must be below --drones " +
                                 std::to_string(s.drones));
@@ -131,6 +151,9 @@ class FieldSim {
         drone_id_(o.drone.empty() ? drone_id_of(cfg, o.drone_index) : o.drone),
         path_(sim::split_area(set_.path, static_cast<int>(set_.drones), static_cast<int>(o.drone_index))),
         home_(geo::Geodetic{cfg.home().lat_deg(), cfg.home().lon_deg(), cfg.home().alt_m()}),
+        // The config's HOME exactly as configured unless the autopilot reports the launch point.
+        reported_home_(set_.autopilot_home_at_launch ? home_.to_geodetic(sim::autopilot_home_enu(set_))
+                                                     : home_.home()),
         tag_(o.uwb_link.empty() ? "/tmp/uavloc-uwb-" + drone_id_ : o.uwb_link,
              sim::parse_tag_interface(o.uwb_mode).value_or(sim::TagInterface::kAuto)),
         ap_(static_cast<uint8_t>(o.drone_index + 1)),
@@ -168,6 +191,27 @@ class FieldSim {
     spdlog::info("mission path: {} scans (x {} .. {} m), {:.0f} m, {:.0f} s of flight ({:.0f} s wall)",
                  path_.scan_xs().size(), path_.scan_xs().front(), path_.scan_xs().back(), path_.length_m(),
                  duration_s(), duration_s() / o.speed);
+    const auto& er = set_.errors;
+    if (er.mode == sim::NoiseMode::kRandomWalk) {
+      spdlog::info("GPS random walk {:.4f} m/sqrt(s) per axis plus a constant bias of {:.2f} m",
+                   er.eff_walk_m_per_sqrt_s(), er.eff_gps_bias_m());
+    } else if (er.mode == sim::NoiseMode::kSteps) {
+      spdlog::info("GPS steps: {} jump(s) of up to {} m in flight on top of the Gauss-Markov drift", er.gps_steps,
+                   er.gps_step_m);
+    } else if (er.mode == sim::NoiseMode::kMixture) {
+      spdlog::info("GPS mixture: {:.0f} % of the variance white, the rest Gauss-Markov", 100 * er.gps_white_fraction);
+    }
+    if (set_.link.anchor_bias_m > 0 || set_.link.range_scale != 0) {
+      spdlog::info("UWB systematic errors: per-GD offsets within +-{} m, range scale {}", set_.link.anchor_bias_m,
+                   set_.link.range_scale);
+    }
+    const Eigen::Vector3d launch = sim::launch_point(set_);
+    if (launch.norm() > 0 || set_.ground_dwell_s > 0 || set_.autopilot_home_at_launch) {
+      spdlog::info("launch point ({:.1f}, {:.1f}) m from HOME, {} s on the ground before takeoff and after landing; "
+                   "autopilot HOME: {}",
+                   launch.x(), launch.y(), set_.ground_dwell_s,
+                   set_.autopilot_home_at_launch ? "the launch point" : "the config's");
+    }
   }
 
   int run() {
@@ -239,19 +283,20 @@ class FieldSim {
   void heartbeat_if_due(bool armed) {
     if (steady::now() < next_heartbeat_) return;
     send(ap_.heartbeat(armed));
-    send(ap_.home_position(home_.home()));
+    send(ap_.home_position(reported_home_));
     send(ap_.system_time(boot_ms()));  // as ArduPilot streams it once asked (SET_MESSAGE_INTERVAL)
     next_heartbeat_ = steady::now() + std::chrono::seconds(1);
   }
 
-  // On the ground at HOME, disarmed, until the ground station (MAVLink heartbeats) and the UWB
-  // gateway (which enters the shell and starts `lec`) are both there.
+  // On the ground at the launch point (HOME unless simulation.launch_*), disarmed, until the
+  // ground station (MAVLink heartbeats) and the UWB gateway (which enters the shell and starts
+  // `lec`) are both there.
   bool wait_for_ground_station() {
     const auto deadline = steady::now() + std::chrono::duration<double>(o_.start_timeout_s);
     spdlog::info("waiting for the MAVLink ground station and the UWB reader (lec) ...");
     while (!shutdown_.requested()) {
       heartbeat_if_due(false);
-      send_position(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), boot_ms());
+      send_position(path_.at(0), Eigen::Vector3d::Zero(), boot_ms());
       service_links(std::chrono::milliseconds(200));
       if (ap_.gcs_seen() && tag_.streaming()) {
         spdlog::info("ground station heard, UWB streaming: taking off");
@@ -267,7 +312,9 @@ class FieldSim {
     return false;
   }
 
-  double duration_s() const { return sim::PathTimeline(path_, set_.speed_mps, set_.climb_rate_mps).duration_s(); }
+  double duration_s() const {
+    return sim::PathTimeline(path_, set_.speed_mps, set_.climb_rate_mps).duration_s() + 2 * set_.ground_dwell_s;
+  }
 
   void publish_truth(const sim::FlightEvent& e) {
     uavloc_DroneTruth t{};
@@ -341,10 +388,10 @@ class FieldSim {
     for (size_t i = 0; i < gds_.size(); ++i) gds_[i].ranges = st.ranges_per_gd[i];
   }
 
-  // Landed at HOME: disarm, as ArduPilot does after landing; keep the link up a moment so the
-  // ground station sees it.
+  // Landed at the launch point: disarm, as ArduPilot does after landing; keep the link up a moment
+  // so the ground station sees it.
   void landed() {
-    spdlog::info("landed at HOME, disarming");
+    spdlog::info("landed at the launch point, disarming");
     next_heartbeat_ = steady::now();
     const auto until = steady::now() + std::chrono::seconds(2);
     while (steady::now() < until && !shutdown_.requested()) {
@@ -363,6 +410,7 @@ class FieldSim {
   std::string drone_id_;
   sim::MissionPath path_;
   geo::EnuFrame home_;
+  geo::Geodetic reported_home_;  // HOME_POSITION: the config's HOME, or the launch point
   sim::ShellTag tag_;
   net::UdpSocket sock_;
   sim::SimAutopilot ap_;
@@ -414,8 +462,9 @@ int main(int argc, char** argv) {
   // Error sources (defaults: the config's `simulation` settings, else the paper's).
   app.add_option("--noise", o.noise,
                  "Error processes: paper (Gauss-Markov GPS/baro, truncated UWB), white (independent Gaussians "
-                 "per sample, for Cramer-Rao comparisons), none")
-      ->check(CLI::IsMember({"paper", "white", "none"}));
+                 "per sample, for Cramer-Rao comparisons), none; the mismatch suite's GPS classes: random-walk "
+                 "(walk + constant bias), steps (Gauss-Markov + jumps), mixture (white + Gauss-Markov)")
+      ->check(CLI::IsMember({"paper", "white", "none", "random-walk", "random_walk", "steps", "mixture"}));
   app.add_flag("--no-uwb-error", o.no_uwb_error, "Switch off the UWB instrumental error");
   app.add_flag("--no-gps-error", o.no_gps_error, "Switch off the GPS rolling error");
   app.add_flag("--no-baro-error", o.no_baro_error, "Switch off the barometric altitude error");
@@ -440,6 +489,25 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--drones", o.drones, "Drones splitting the area's scans, one process each (default 1)")
       ->check(CLI::Range(1u, 16u));
+  // The mismatch suite (issue 12; config simulation fields 16-26, which document them).
+  app.add_option("--gps-walk", o.gps_walk,
+                 "random-walk: per-axis sigma after t s = this x sqrt(t), m/sqrt(s) (default: from gamma_d)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--gps-bias", o.gps_bias, "random-walk: constant bias magnitude in m (default gamma_d / 2)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--gps-steps", o.gps_steps, "steps: number of jumps in flight (default 1)");
+  app.add_option("--gps-step", o.gps_step, "steps: largest jump in m (default 1)")->check(CLI::NonNegativeNumber);
+  app.add_option("--gps-white-fraction", o.gps_white_fraction, "mixture: white share of the GPS variance (0.5)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--anchor-bias", o.anchor_bias, "Per-GD constant range offset, uniform within +- this (m)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--range-scale", o.range_scale, "Range scale error: measured = true x (1 + this) + ...");
+  app.add_option("--launch-east", o.launch_east, "Launch point east of HOME in m (default 0)");
+  app.add_option("--launch-north", o.launch_north, "Launch point north of HOME in m (default 0)");
+  app.add_option("--ground-dwell", o.ground_dwell, "Seconds on the ground before takeoff and after landing")
+      ->check(CLI::NonNegativeNumber);
+  app.add_flag("--autopilot-home-at-launch", o.autopilot_home_at_launch,
+               "The autopilot's HOME_POSITION is the launch point (default: the config's HOME)");
   app.add_option("--drone-index", o.drone_index,
                  "Which drone this process flies, 0-based: its id (config drone or drone<I+1>), sysid I+1, "
                  "MAVLink port (config's + I) and share of the scans")

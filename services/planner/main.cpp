@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   return run_main("plan", [&] {
     const auto cfg = config::load(o.config_path);
     auto set = sim::settings_from_config(cfg, o.altitude_m);
+    // The plan flies from and back to HOME (its takeoff item is HOME): simulation.launch_east_m /
+    // launch_north_m only move the simulated drone's launch (a fault the mismatch suite injects).
+    set.path.home_xy.setZero();
     if (o.drones > 0) set.drones = o.drones;
     if (o.drone_index >= static_cast<int>(set.drones)) {
       throw std::invalid_argument("--drone-index must be below the number of drones (" + std::to_string(set.drones) +

@@ -11,6 +11,7 @@ Flight::Flight(const SimSettings& s, const MissionPath& path, std::vector<Flight
       path_(path),
       timeline_(path_, s.speed_mps, s.climb_rate_mps),
       gds_(std::move(gds)),
+      dwell_s_(std::max(0.0, s.ground_dwell_s)),
       errors_(s.errors, seed + 1000003ull * drone_index),
       link_(s.link),
       uwb_rng_(make_stream(seed + 1000003ull * drone_index, kStreamUwb)),
@@ -19,6 +20,15 @@ Flight::Flight(const SimSettings& s, const MissionPath& path, std::vector<Flight
       latency_s_(s.pans.uart_latency_ms / 1000.0) {
   stats_.ranges_per_gd.assign(gds_.size(), 0);
   if (gds_.empty()) epochs_done_ = true;
+  for (const auto& g : gds_) {
+    double offset = 0;
+    if (s_.link.anchor_bias_m > 0) {
+      Rng r = make_stream(seed, kStreamAnchorBias, g.address);
+      offset = std::uniform_real_distribution<double>(-s_.link.anchor_bias_m, s_.link.anchor_bias_m)(r);
+    }
+    anchor_offset_m_.push_back(offset);
+  }
+  errors_.schedule_steps(takeoff_s(), touchdown_s());  // STEPS: the jumps happen in the air
 }
 
 bool Flight::link_lost(double t_s) const {
@@ -35,7 +45,7 @@ std::vector<AnchorRange> Flight::epoch(double t_s) {
     const Eigen::Vector3d d = p - gds_[g].pos;
     const double elevation_deg = std::atan2(d.z(), d.head<2>().norm()) * 180.0 / M_PI;
     RangeLoss why = RangeLoss::kNone;
-    const auto r = link_.measure(d.norm(), elevation_deg, uwb_rng_, &why);
+    const auto r = link_.measure(d.norm(), elevation_deg, uwb_rng_, &why, anchor_offset_m_[g]);
     if (!r) {
       stats_.dropouts += why == RangeLoss::kDropout;
       stats_.out_of_range += why == RangeLoss::kOutOfRange;
@@ -50,7 +60,7 @@ std::vector<AnchorRange> Flight::epoch(double t_s) {
 }
 
 std::optional<FlightEvent> Flight::next() {
-  const double end_s = timeline_.duration_s();
+  const double end_s = duration_s();
   for (;;) {
     const double t_pose = poses_done_ ? INFINITY : std::min(static_cast<double>(k_pose_) * dt_pose_s_, end_s);
     const double t_epoch = epochs_done_ ? INFINITY : static_cast<double>(k_epoch_) * dt_epoch_s_;

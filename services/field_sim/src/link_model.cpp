@@ -4,7 +4,7 @@
 
 namespace uavloc::sim {
 std::optional<RangeDraw> RangeModel::measure(double true_slant_m, double elevation_deg, Rng& rng,
-                                             RangeLoss* why) const {
+                                             RangeLoss* why, double anchor_offset_m) const {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double u_drop = u(rng), u_los = u(rng);  // always both: a fixed number of draws per call
   auto lost = [&](RangeLoss r) {
@@ -19,7 +19,10 @@ std::optional<RangeDraw> RangeModel::measure(double true_slant_m, double elevati
   if (p_.eps_s_m > 0) {
     d.instrumental_m = p_.white ? std::normal_distribution<double>(0, p_.eps_s_m / 2)(rng) : uwb_.draw(rng);
   }
-  d.slant_m = std::max(0.0, true_slant_m + d.bias_m + d.instrumental_m);
+  // range_scale and the offset are 0 by default: then true * 1 + 0 == true exactly and slant_m is
+  // bit for bit what it was before they existed.
+  d.systematic_m = true_slant_m * p_.range_scale + anchor_offset_m;
+  d.slant_m = std::max(0.0, true_slant_m * (1 + p_.range_scale) + anchor_offset_m + d.bias_m + d.instrumental_m);
   if (why) *why = RangeLoss::kNone;
   return d;
 }

@@ -1,7 +1,7 @@
 uavloc_unit_test(NAME test_field_sim
   SOURCES test_mission_path.cpp test_noise.cpp test_autopilot.cpp test_link_model.cpp test_error_sources.cpp
-          test_static_experiment.cpp test_plan.cpp test_flight.cpp
-  LIBS uavloc_field_sim uavloc_planner)
+          test_static_experiment.cpp test_plan.cpp test_flight.cpp test_mismatch.cpp
+  LIBS uavloc_field_sim uavloc_field_sim_config uavloc_planner)
 
 # The planner's output files, parsed as JSON (Python's json) and WPL 110.
 add_test(NAME plan_files_load_as_qgc_json

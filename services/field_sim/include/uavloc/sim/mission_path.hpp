@@ -1,7 +1,8 @@
 #pragma once
 // The paper's static path: vertical scans (along y) joined by horizontal legs over the deployment
-// area, starting and ending at HOME, flown at altitude h0 + h: takeoff climb at HOME, the scans,
-// return to HOME, descent. Pure geometry; sampled by path length.
+// area, starting and ending at the launch point (home_xy: HOME, the ENU origin, unless the
+// simulation launches elsewhere), flown at altitude h0 + h: takeoff climb at the launch point, the
+// scans, return to it, descent. Pure geometry; sampled by path length.
 #include <Eigen/Core>
 #include <vector>
 
@@ -12,14 +13,14 @@ struct PathParams {
   double scan_spacing_m = 10;
   double altitude_m = 20;   // h, above the GD antennas
   double gd_height_m = 1;   // h0
-  Eigen::Vector2d home_xy = Eigen::Vector2d::Zero();
+  Eigen::Vector2d home_xy = Eigen::Vector2d::Zero();  // the launch point (ENU about HOME)
 };
 
 class MissionPath {
  public:
   explicit MissionPath(const PathParams& p);
 
-  // Corner points, HOME on the ground first and last (ENU, z up).
+  // Corner points, the launch point on the ground first and last (ENU, z up).
   const std::vector<Eigen::Vector3d>& vertices() const { return vertices_; }
   double length_m() const { return cumulative_.back(); }
   // Position after travelling s metres along the path (clamped to [0, length]).

@@ -12,7 +12,11 @@ namespace uavloc::sim {
 // altitude_m > 0 overrides mission.altitude_m (and with it the default gammas).
 SimSettings settings_from_config(const config::StationConfig& cfg, double altitude_m = 0);
 
-NoiseMode parse_noise_mode(const std::string& s);        // paper | white | none; throws
+// Throws std::invalid_argument when a simulation setting is out of its range (settings_from_config
+// calls it; call it again after command-line overrides).
+void validate(const SimSettings& s);
+
+NoiseMode parse_noise_mode(const std::string& s);        // paper | white | none | random-walk | steps | mixture
 Environment parse_environment(const std::string& s);     // open | sub-urban | urban | dense | high-rise
 const char* to_string(NoiseMode m);
 const char* to_string(Environment e);
