@@ -25,3 +25,8 @@ add_test(NAME accuracy_white_noise_crb
           --set "localizer { drift_correlation_s: 0 }" --max-rms-over-crb 1.1)
 set_tests_properties(accuracy_paper_testbed accuracy_paper_testbed_no_takeoff_fix
   accuracy_white_noise_crb PROPERTIES LABELS unit TIMEOUT 300)
+# The mismatch suite (issue 12) runs: every scenario at every h gives robust, lsq and omni
+# estimates (exit 1 otherwise). No target is checked here (--check's targets are the issue's open
+# questions; `study_accuracy --suite mismatch --check` reports them).
+add_test(NAME accuracy_mismatch_runs COMMAND study_accuracy --suite mismatch --quick)
+set_tests_properties(accuracy_mismatch_runs PROPERTIES LABELS unit TIMEOUT 600)
