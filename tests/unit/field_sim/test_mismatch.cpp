@@ -318,7 +318,8 @@ TEST(GpsSteps, ThePaperDriftPlusTheGivenNumberOfJumpsInFlight) {
   EXPECT_NEAR(sum / 500, 1.0, 0.1);
   // No jumps: PAPER exactly.
   s.errors.gps_steps = 0;
-  const auto none = poses(run(s, 11));
+  const auto no_steps = run(s, 11);
+  const auto none = poses(no_steps);
   for (size_t i = 0; i < pp.size(); ++i) EXPECT_EQ(none[i]->error, pp[i]->error);
 }
 
