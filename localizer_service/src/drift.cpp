@@ -532,10 +532,11 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     return fail(detail::format("the joint model does not explain the ranges (chi2 %.1f per measurement "
                                "under the best %s)", chi2, fmt_model({best.sgm, best.tau, best.sw}).c_str()));
 
-  // Covariance: at the learnt model, or, with no reference, with the drift's level at least the
-  // configured one (the ranges cannot observe it, so a small learnt level would be overconfident).
+  // Covariance: at the learnt model with the drift's level at least the configured one. The ranges
+  // observe how the drift changes, not its level: a slow drift (tau of minutes, a walk) looks
+  // small to the evidence while it moves the whole scene between the references.
   Theta cov_model = best;
-  if (P.R == 0) cov_model.sgm = std::max(best.sgm, sigma_cfg);
+  cov_model.sgm = std::max(best.sgm, sigma_cfg);
   const Problem::Weights wc = P.weights(cov_model);
   Eigen::VectorXd g;
   const Sparse H = P.normal_equations(x, wc, g);
@@ -559,6 +560,12 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(gdr.marginal_cov_m2 - conditional);
     const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
     gdr.common_cov_m2 = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+    if (P.R == 0) {
+      // No absolute reference: the scene's translation is not observable at all (the prior's zero
+      // mean is no measurement); the region carries the GPS's own level for it, as lsq's does.
+      gdr.common_cov_m2 += sigma_cfg * sigma_cfg * Eigen::Matrix2d::Identity();
+      gdr.marginal_cov_m2 += sigma_cfg * sigma_cfg * Eigen::Matrix2d::Identity();
+    }
     for (const Obs& o : P.obs) gdr.measurements += o.gd == b ? 1 : 0;
     out.gds.emplace(std::string(gds[gd_of[b]].gd_id), gdr);
   }
@@ -582,7 +589,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
   out.references = std::move(checks);
   out.note = fmt_model(out.model);
   if (!out.referenced)
-    out.note += "; no ground reference: the translation common to all GDs rests on the GPS prior";
+    out.note += "; no ground reference: the translation common to all GDs is unobservable (region widened)";
   for (const ReferenceCheck& c : out.references)
     if (!c.used) out.note += "; " + c.drone_id + " " + c.phase + " dropped (" + c.why + ")";
   return out;

@@ -204,10 +204,11 @@ void Localizer::update_drift() {
     in.push_back({id, prepared(gd, storage[i++]), ap});
     total += gd.measurements.size();
   }
-  // The GPS model is searched for the finals and whenever the data grew by half since the last
-  // search; in between the last model is refitted (the search costs tens of fits).
+  // The GPS model is searched for the finals and whenever the data doubled since the last search;
+  // in between the last model is refitted (a search costs tens of fits).
   DriftParams dp = params_.drift;
-  const bool search = finalized_ || !learnt_model_ || 2 * total >= 3 * learnt_at_measurements_;
+  constexpr size_t kFirstSearch = 500;  // measurements: below, the configured model
+  const bool search = finalized_ || (total >= kFirstSearch && (!learnt_model_ || total >= 2 * learnt_at_measurements_));
   if (!search) dp.learn = false;
   drift_why_not_.clear();
   const std::vector<GroundReference> refs = ground_references();

@@ -25,8 +25,13 @@ add_test(NAME accuracy_white_noise_crb
           --set "localizer { drift_correlation_s: 0 }" --max-rms-over-crb 1.1)
 set_tests_properties(accuracy_paper_testbed accuracy_paper_testbed_no_takeoff_fix
   accuracy_white_noise_crb PROPERTIES LABELS unit TIMEOUT 300)
-# The mismatch suite (issue 12) runs: every scenario at every h gives robust, lsq and omni
-# estimates (exit 1 otherwise). No target is checked here (--check's targets are the issue's open
-# questions; `study_accuracy --suite mismatch --check` reports them).
-add_test(NAME accuracy_mismatch_runs COMMAND study_accuracy --suite mismatch --quick)
-set_tests_properties(accuracy_mismatch_runs PROPERTIES LABELS unit TIMEOUT 600)
+# The mismatch suite: every scenario at every h gives robust, lsq and omni estimates (exit 1
+# otherwise), one seed each (the search for the GPS model makes a mission ~2 s here).
+add_test(NAME accuracy_mismatch_runs COMMAND study_accuracy --suite mismatch --seeds 1-1)
+# The issue's targets (robust <= 1.1 x lsq, <= 0.5 x omni where the GPS is correlated, RMSE <=
+# 1.2 x CRB under white GPS, robust's and lsq's 95 % regions hold >= 93 %) on the scenarios that
+# meet them today, seeds 1-3. `study_accuracy --suite mismatch --check` runs them all.
+add_test(NAME accuracy_mismatch_checks
+  COMMAND study_accuracy --suite mismatch --seeds 1-3 --check
+          --scenarios paper,gps-white,gm-5,gps-mixture,launch-away-surveyed)
+set_tests_properties(accuracy_mismatch_runs accuracy_mismatch_checks PROPERTIES LABELS "unit;accuracy" TIMEOUT 600)

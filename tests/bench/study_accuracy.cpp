@@ -87,9 +87,6 @@ struct Scenario {
   std::string name;
   bool correlated;
   std::vector<std::string> sets;
-  // Snippets naming config fields that may not exist in this build yet, each with the interim
-  // snippet used (and said on stderr) when it does not parse.
-  std::vector<std::pair<std::string, std::string>> pending = {};
 };
 
 // Every scenario has the drone on the ground for 10 s before takeoff and after landing, so the
@@ -109,15 +106,8 @@ const std::vector<Scenario>& mismatch_suite() {
       {"nlos-dense", true, {"simulation { environment: DENSE }"}},  // the localizer expects SUBURBAN
       {"anchor-bias", true, {"simulation { anchor_bias_m: 0.10 }"}},
       {"range-scale", true, {"simulation { range_scale: 0.005 }"}},
-      // Launched 6 m north of HOME, the localizer told the surveyed takeoff point.
-      // TODO(issue 12): the takeoff-point field is being added to the localizer side on main (at
-      // the time of writing a top-level StationConfig.takeoff_point, a Point2 {x_m, y_m}); once it
-      // is merged the pending snippet below parses and is used. Until then the interim snippet
-      // stands in: the localizer is not told that takeoff is at HOME (takeoff_at_home: false).
-      {"launch-away-surveyed",
-       true,
-       {"simulation { launch_north_m: 6 }"},
-       {{"takeoff_point { x_m: 0 y_m: 6 }", "localizer { takeoff_at_home: false }"}}},
+      // Launched 6 m north of HOME, the station config has the surveyed take-off point.
+      {"launch-away-surveyed", true, {"simulation { launch_north_m: 6 }", "takeoff_point { x_m: 0 y_m: 6 }"}},
       // Launched 6 m north; the autopilot's HOME is the launch point; the station config as shipped
       // (HOME from the config, the localizer assuming takeoff at HOME).
       {"launch-away-autopilot-home", true, {"simulation { launch_north_m: 6 autopilot_home_at_launch: true }"}},
@@ -478,16 +468,6 @@ int run_suite(const uavloc::config::StationConfig& base, Options o) {
     auto cfg = base;
     merge(cfg, {kGroundDwell});
     merge(cfg, sc->sets);
-    for (const auto& [wanted, interim] : sc->pending) {
-      auto trial = cfg;
-      if (google::protobuf::TextFormat::MergeFromString(wanted, &trial)) {
-        cfg = trial;
-      } else {
-        std::fprintf(stderr, "%s: '%s' is not in this build's station config; using '%s' meanwhile\n",
-                     sc->name.c_str(), wanted.c_str(), interim.c_str());
-        merge(cfg, {interim});
-      }
-    }
     for (double h : o.heights) {
       const Tallies tally = run_missions(cfg, h, o, [&](int done, int of) {
         std::fprintf(stderr, "\r%-27s h %2.0f m: seed %d/%d", sc->name.c_str(), h, done, of);

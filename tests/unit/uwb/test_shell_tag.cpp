@@ -115,7 +115,9 @@ TEST(ShellTag, BehavesLikeThePansShell) {
   ASSERT_TRUE(write_all(fd, "\r\r"));
   ASSERT_TRUE(write_all(fd, "help\r"));
   const std::string banner = read_until(fd, &tag, [](const std::string& s) {
-    return contains(s, "help\r\n") && s.size() >= 5 && s.substr(s.size() - 5) == "dwm> ";
+    // Until the echo of "help" and its answer's prompt: the banner alone also holds "help\r\n"
+    // (its "? or help" line) and ends with a prompt.
+    return contains(s, "dwm> help\r\n") && s.size() >= 5 && s.substr(s.size() - 5) == "dwm> ";
   });
   EXPECT_EQ(banner.rfind("DWM1001 TWR Real Time Location System\r\n", 0), 0u) << banner;
   EXPECT_TRUE(contains(banner, "Help      :  ? or help\r\n\r\ndwm> help\r\n")) << banner;
