@@ -264,7 +264,7 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
                            s.data.phase == uavloc_PHASE_FLYING ? "flying" : "planned");
             }
           }
-          localizer.set_mission_done(done);
+          localizer.set_mission_done(done, done ? std::optional<int64_t>(s.data.stamp_ns) : std::nullopt);
         },
         mission_rc.handle());
     publish();

@@ -97,7 +97,8 @@ void Localizer::add_range(const Range& range) {
   if (o.measurement) add(std::move(*o.measurement));
 }
 
-void Localizer::set_mission_done(bool done) {
+void Localizer::set_mission_done(bool done, std::optional<int64_t> done_stamp_ns) {
+  if (done) done_stamp_ns_ = done_stamp_ns;
   if (done == mission_done_) return;
   mission_done_ = done;
   finalized_ = false;
@@ -185,7 +186,9 @@ std::vector<GroundReference> Localizer::ground_references() const {
   for (const auto& [id, g] : ground_) {
     if (!g.first_airborne_ns) continue;
     add(id, "before takeoff", g.before);
-    add(id, "after landing", g.after);
+    std::map<int64_t, Eigen::Vector2d> after = g.after;
+    if (done_stamp_ns_) after.erase(after.upper_bound(*done_stamp_ns_), after.end());
+    add(id, "after landing", after);
   }
   return out;
 }
@@ -212,7 +215,10 @@ void Localizer::update_drift() {
   if (!search) dp.learn = false;
   drift_why_not_.clear();
   const std::vector<GroundReference> refs = ground_references();
-  drift_ = estimate_drift(in, dp, refs, &drift_why_not_, learnt_model_ ? &*learnt_model_ : nullptr);
+  // The finals search from the configured model, not from the last provisional one: they then
+  // depend on the data alone, not on when the provisional searches happened (a replay, a restart).
+  const GpsModel* start = !finalized_ && learnt_model_ ? &*learnt_model_ : nullptr;
+  drift_ = estimate_drift(in, dp, refs, &drift_why_not_, start);
   if (drift_ && search && dp.learn) {
     learnt_model_ = drift_->model;
     learnt_at_measurements_ = total;

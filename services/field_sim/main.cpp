@@ -294,9 +294,12 @@ class FieldSim {
   bool wait_for_ground_station() {
     const auto deadline = steady::now() + std::chrono::duration<double>(o_.start_timeout_s);
     spdlog::info("waiting for the MAVLink ground station and the UWB reader (lec) ...");
+    // The drone's GPS is as wrong on the ground as in the air: it reports the launch point plus the
+    // flight's first error (held while waiting), never the exact point.
+    const Eigen::Vector3d ground_error = first_pose_error();
     while (!shutdown_.requested()) {
       heartbeat_if_due(false);
-      send_position(path_.at(0), Eigen::Vector3d::Zero(), boot_ms());
+      send_position(path_.at(0) + ground_error, Eigen::Vector3d::Zero(), boot_ms());
       service_links(std::chrono::milliseconds(200));
       if (ap_.gcs_seen() && tag_.streaming()) {
         spdlog::info("ground station heard, UWB streaming: taking off");
@@ -338,17 +341,30 @@ class FieldSim {
       mavlink_silent_ = e.mavlink_lost;
       spdlog::warn("MAVLink link {} at flight time {:.1f} s", mavlink_silent_ ? "lost" : "back", e.t_s);
     }
+    last_error_ = e.error;
     if (mavlink_silent_) return;
     heartbeat_if_due(true);
     send_position(e.truth + e.error, e.vel_enu_mps, boot_ms_at(due));
   }
 
+  std::vector<sim::FlightGd> flight_gds() const {
+    std::vector<sim::FlightGd> gds;
+    for (const auto& g : gds_) gds.push_back({g.id, g.address, g.pos});
+    return gds;
+  }
+  // The position error of the flight's first pose (the flight is a function of its seed: a second
+  // one gives the same first pose).
+  Eigen::Vector3d first_pose_error() const {
+    sim::Flight probe(set_, path_, flight_gds(), o_.seed, o_.drone_index);
+    while (const auto e = probe.next())
+      if (e->kind == sim::FlightEvent::Kind::kPose) return e->error;
+    return Eigen::Vector3d::Zero();
+  }
+
   // The flight's events (sim::Flight: poses, PANS lines after the UART latency), each sent when
   // the wall clock reaches its flight time / speed.
   void fly() {
-    std::vector<sim::FlightGd> gds;
-    for (const auto& g : gds_) gds.push_back({g.id, g.address, g.pos});
-    sim::Flight flight(set_, path_, std::move(gds), o_.seed, o_.drone_index);
+    sim::Flight flight(set_, path_, flight_gds(), o_.seed, o_.drone_index);
     svc_.health().set_state(uavloc_SERVICE_RUNNING);
     // On a whole millisecond of boot time: at speeds that make the event spacing whole
     // milliseconds (x4: 25 ms), time_boot_ms is then exact.
@@ -396,7 +412,7 @@ class FieldSim {
     const auto until = steady::now() + std::chrono::seconds(2);
     while (steady::now() < until && !shutdown_.requested()) {
       heartbeat_if_due(false);
-      send_position(path_.at(path_.length_m()), Eigen::Vector3d::Zero(), boot_ms());
+      send_position(path_.at(path_.length_m()) + last_error_, Eigen::Vector3d::Zero(), boot_ms());
       service_links(std::chrono::milliseconds(200));
     }
   }
@@ -418,6 +434,7 @@ class FieldSim {
   dds::Publication<uavloc_DroneTruth> truth_;
   uint32_t truth_seq_ = 0;
   bool mavlink_silent_ = false;
+  Eigen::Vector3d last_error_ = Eigen::Vector3d::Zero();  // the last pose's position error
   std::vector<Gd> gds_;
   double eps_s_ = 0, gamma_d_ = 0, gamma_h_ = 0;
   steady::time_point boot_ = steady::now();

@@ -88,7 +88,10 @@ class Localizer {
 
   void add_pose(const std::string& drone_id, const Pose& pose);
   void add_range(const Range& range);
-  void set_mission_done(bool done);
+  // done_stamp_ns: when the mission ended (MissionState.stamp_ns, the disarm): ground poses stamped
+  // later are not references, so the finals do not depend on how many arrived in the grace time
+  // (a replay delivers them at another pace).
+  void set_mission_done(bool done, std::optional<int64_t> done_stamp_ns = std::nullopt);
   // The mission's rolling accuracy (MissionState.gamma_d_m) for the algorithms' covariances.
   void set_rolling_accuracy(double gamma_d_m) { params_.algorithm.gamma_d_m = gamma_d_m; }
 
@@ -160,6 +163,7 @@ class Localizer {
   std::optional<int64_t> drift_computed_ns_;
   std::optional<DriftTrack> drift_;
   std::string drift_why_not_;
+  std::optional<int64_t> done_stamp_ns_;
   std::optional<GpsModel> learnt_model_;  // the last search's result, start of the next
   size_t learnt_at_measurements_ = 0;
 };
