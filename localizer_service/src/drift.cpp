@@ -461,12 +461,6 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     }
     return it->second;
   };
-  if (debug) {
-    if (const char* forced = std::getenv("UAVLOC_DRIFT_THETA")) {  // debugging: "gm,tau,white" first
-      Theta t = best;
-      if (std::sscanf(forced, "%lf,%lf,%lf", &t.sgm, &t.tau, &t.sw) == 3) evaluate(t, x0);
-    }
-  }
   FitResult best_fit = evaluate(best, x0);
   if (!best_fit.converged) {
     // From the per-GD fits the configured model must converge; if not, nothing else is trusted.
