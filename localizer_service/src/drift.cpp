@@ -29,6 +29,7 @@ struct Obs {
   double var0_m2;   // slant variance without the horizontal waypoint error
   double g2;        // (ground / slant)^2: how a horizontal waypoint error projects on the slant
   double slant_m;   // less the NLoS bias expected
+  size_t slow;      // the drone's constant GPS offset block
 };
 
 // A ground reference sample: reported - takeoff point = d(t) + c_ref + white.
@@ -37,6 +38,7 @@ struct GroundObs {
   size_t knot;
   double a;
   Eigen::Vector2d offset_m;
+  size_t slow;
 };
 
 struct DroneBlock {
@@ -44,6 +46,7 @@ struct DroneBlock {
   int64_t t0_ns = 0, t1_ns = 0;
   size_t offset = 0;  // first knot's block index
   size_t knots = 0;
+  size_t slow = 0;    // the constant GPS offset's block
 };
 
 // The GPS model in the fit's terms.
@@ -75,6 +78,18 @@ class Problem {
   double knot_spacing_s = 2;
   int max_iterations = 30;
   Eigen::Index n = 0;
+  // Per-GD range bias unknowns (the module's constant offset) at [bias0, bias0 + J) with a prior
+  // of weight bias_w = 1 / range_bias_sigma^2; bias_w 0: not modelled.
+  double bias_w = 0;
+  Eigen::Index bias0 = 0;
+  double bias(const Eigen::VectorXd& v, size_t gd) const {
+    return bias_w > 0 ? v(bias0 + static_cast<Eigen::Index>(gd)) : 0.0;
+  }
+  // Each drone's constant GPS offset beside the Gauss-Markov knots (a bias, the slow part of a walk
+  // or of a drift of tau of minutes): what the ranges cannot see (they see the drift change within
+  // a GD's window), with a prior of the configured GPS level (weight slow_w); the ground references
+  // pin it.
+  double slow_w = 0;
 
   // Per-axis horizontal waypoint error left per measurement after the correction: the drift's
   // departure from the straight line within a knot interval (Brownian bridge, mean variance
@@ -93,17 +108,18 @@ class Problem {
   double rho(double u) const { return detail::robust_loss(u, ap.robust_huber, ap.robust_loss_scale); }
   double wgt(double u) const { return detail::robust_weight(u, ap.robust_huber, ap.robust_loss_scale); }
 
+  // The slant residual; u_out: d r / d (drone drift + GD position) = -u_out.
   double residual(const Obs& o, const Eigen::VectorXd& v, Eigen::Vector2d* u_out) const {
-    const Eigen::Vector2d d = (1 - o.a) * seg(v, o.knot) + o.a * seg(v, o.knot + 1);
+    const Eigen::Vector2d d = (1 - o.a) * seg(v, o.knot) + o.a * seg(v, o.knot + 1) + seg(v, o.slow);
     Eigen::Vector3d D = o.m->waypoint_m;
     D.head<2>() -= d + seg(v, o.gd);
     D.z() -= o.height_m;
     const double r = std::max(D.norm(), 1e-9);
     if (u_out) *u_out = D.head<2>() / r;
-    return r - o.slant_m;
+    return r + bias(v, o.gd) - o.slant_m;
   }
   Eigen::Vector2d ground_residual(const GroundObs& g, const Eigen::VectorXd& v) const {
-    return (1 - g.a) * seg(v, g.knot) + g.a * seg(v, g.knot + 1) + seg(v, J + g.ref) - g.offset_m;
+    return (1 - g.a) * seg(v, g.knot) + g.a * seg(v, g.knot + 1) + seg(v, g.slow) + seg(v, J + g.ref) - g.offset_m;
   }
 
   struct Weights {
@@ -127,6 +143,9 @@ class Problem {
     for (size_t i = 0; i < obs.size(); ++i) c += rho(residual(obs[i], v, nullptr) / w.sig[i]);
     for (const GroundObs& g : gobs) c += 0.5 * w.ground_w * ground_residual(g, v).squaredNorm();
     for (size_t r = 0; r < R; ++r) c += 0.5 * survey_w[r] * seg(v, J + r).squaredNorm();
+    for (size_t b = 0; b < J; ++b) c += 0.5 * bias_w * bias(v, b) * bias(v, b);
+    for (const auto& [id, d] : drones)
+      c += 0.5 * slow_w * seg(v, d.slow).squaredNorm();
     const double sq = std::sqrt(w.prior_step);
     for (const auto& [id, d] : drones) {
       c += 0.5 * w.prior0 * seg(v, d.offset).squaredNorm();
@@ -153,27 +172,48 @@ class Problem {
       const double r = residual(o, v, &u);
       const double wi = wgt(r / w.sig[i]) / (w.sig[i] * w.sig[i]);
       // d r / d p = d r / d knot-sum = -u; the knots share it by (1 - a, a).
-      const size_t blocks[3] = {o.gd, o.knot, o.knot + 1};
-      const double coef[3] = {-1.0, -(1 - o.a), -o.a};
+      const size_t blocks[4] = {o.gd, o.knot, o.knot + 1, o.slow};
+      const double coef[4] = {-1.0, -(1 - o.a), -o.a, -1.0};
       const Eigen::Matrix2d uu = u * u.transpose();
-      for (int a = 0; a < 3; ++a) {
+      for (int a = 0; a < 4; ++a) {
         g.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += wi * r * coef[a] * u;
-        for (int b = 0; b < 3; ++b) add(blocks[a], blocks[b], wi * coef[a] * coef[b] * uu);
+        for (int b = 0; b < 4; ++b) add(blocks[a], blocks[b], wi * coef[a] * coef[b] * uu);
+      }
+      if (bias_w > 0) {  // d r / d b = 1
+        const auto ib = bias0 + static_cast<Eigen::Index>(o.gd);
+        g(ib) += wi * r;
+        trip.emplace_back(static_cast<int>(ib), static_cast<int>(ib), wi);
+        for (int a = 0; a < 4; ++a)
+          for (int c = 0; c < 2; ++c) {
+            const double h = wi * coef[a] * u(c);
+            const int col = static_cast<int>(2 * blocks[a]) + c;
+            trip.emplace_back(static_cast<int>(ib), col, h);
+            trip.emplace_back(col, static_cast<int>(ib), h);
+          }
       }
     }
     const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
     for (const GroundObs& go : gobs) {
       const Eigen::Vector2d e = ground_residual(go, v);
-      const size_t blocks[3] = {go.knot, go.knot + 1, J + go.ref};
-      const double coef[3] = {1 - go.a, go.a, 1.0};
-      for (int a = 0; a < 3; ++a) {
+      const size_t blocks[4] = {go.knot, go.knot + 1, J + go.ref, go.slow};
+      const double coef[4] = {1 - go.a, go.a, 1.0, 1.0};
+      for (int a = 0; a < 4; ++a) {
         g.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += w.ground_w * coef[a] * e;
-        for (int b = 0; b < 3; ++b) add(blocks[a], blocks[b], w.ground_w * coef[a] * coef[b] * I);
+        for (int b = 0; b < 4; ++b) add(blocks[a], blocks[b], w.ground_w * coef[a] * coef[b] * I);
       }
     }
     for (size_t r = 0; r < R; ++r) {
       add(J + r, J + r, survey_w[r] * I);
       g.segment<2>(static_cast<Eigen::Index>(2 * (J + r))) += survey_w[r] * seg(v, J + r);
+    }
+    for (size_t b = 0; b < J && bias_w > 0; ++b) {
+      const auto ib = bias0 + static_cast<Eigen::Index>(b);
+      trip.emplace_back(static_cast<int>(ib), static_cast<int>(ib), bias_w);
+      g(ib) += bias_w * v(ib);
+    }
+    for (const auto& [id, d] : drones) {
+      add(d.slow, d.slow, slow_w * I);
+      g.segment<2>(static_cast<Eigen::Index>(2 * d.slow)) += slow_w * seg(v, d.slow);
     }
     for (const auto& [id, d] : drones) {
       add(d.offset, d.offset, w.prior0 * I);
@@ -399,9 +439,13 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
   for (auto& [id, d] : P.drones) {
     d.offset = next_block;
     d.knots = static_cast<size_t>(std::floor(ns_to_s(d.t1_ns - d.t0_ns) / p.knot_spacing_s)) + 2;
-    next_block += d.knots;
+    d.slow = d.offset + d.knots;
+    next_block += d.knots + 1;
   }
-  P.n = static_cast<Eigen::Index>(2 * next_block);
+  P.slow_w = 1 / (sigma_cfg * sigma_cfg);
+  P.bias0 = static_cast<Eigen::Index>(2 * next_block);
+  if (ap0.range_bias_sigma_m > 0) P.bias_w = 1 / (ap0.range_bias_sigma_m * ap0.range_bias_sigma_m);
+  P.n = P.bias0 + (P.bias_w > 0 ? static_cast<Eigen::Index>(P.J) : 0);
   auto knot_of = [&](const DroneBlock& d, int64_t t, double* a) {
     const double u = ns_to_s(t - d.t0_ns) / p.knot_spacing_s;
     const auto k = std::min(static_cast<size_t>(std::max(0.0, u)), d.knots - 2);
@@ -422,7 +466,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
       const double s0 = measurement_sigma_m(m, wp);
       const double gs = m.ground_m / std::max(m.slant_m, 1e-6);
       P.obs.push_back({&m, b, knot, a, g.params.gd_height_m, s0 * s0, gs * gs,
-                       m.slant_m - range_error(m, g.params).bias_m});
+                       m.slant_m - range_error(m, g.params).bias_m, d.slow});
     }
   }
   if (P.obs.size() < 3 * P.J) return fail("too few usable measurements");
@@ -432,7 +476,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
       if (!xy.allFinite()) continue;
       double a = 0;
       const size_t knot = knot_of(d, t, &a);
-      P.gobs.push_back({r, knot, a, xy});
+      P.gobs.push_back({r, knot, a, xy, d.slow});
     }
   }
 
@@ -526,34 +570,67 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     return fail(detail::format("the joint model does not explain the ranges (chi2 %.1f per measurement "
                                "under the best %s)", chi2, fmt_model({best.sgm, best.tau, best.sw}).c_str()));
 
-  // Covariance: at the learnt model with the drift's level at least the configured one. The ranges
-  // observe how the drift changes, not its level: a slow drift (tau of minutes, a walk) looks
-  // small to the evidence while it moves the whole scene between the references.
+  // Covariance: at the learnt model with the drift's level at least the configured one, and at
+  // least what a slow drift of that level (tau = the flight's length) would give. The ranges observe
+  // how the drift changes within a GD's window, not its level nor its slow part: a drift of tau of
+  // minutes, or a walk, looks small and fast to the evidence while it moves a whole region of the
+  // scene between the references. Per GD the larger of the two common uncertainties is kept.
+  struct Cov {
+    Eigen::Matrix2d marginal, common;
+  };
+  auto covariances = [&](const Theta& t) -> std::optional<std::vector<Cov>> {
+    const Problem::Weights wc = P.weights(t);
+    Eigen::VectorXd g;
+    const Sparse H = P.normal_equations(x, wc, g);
+    Eigen::SimplicialLDLT<Sparse> ldlt;
+    ldlt.compute(H);
+    if (ldlt.info() != Eigen::Success) return std::nullopt;
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(P.n, static_cast<Eigen::Index>(2 * P.J));
+    for (Eigen::Index c = 0; c < E.cols(); ++c) E(c, c) = 1;
+    const Eigen::MatrixXd Hinv_cols = ldlt.solve(E);
+    std::vector<Cov> out(P.J);
+    for (size_t b = 0; b < P.J; ++b) {
+      const auto i = static_cast<Eigen::Index>(2 * b);
+      Eigen::Matrix2d marginal = Hinv_cols.block<2, 2>(i, i);
+      marginal = 0.5 * (marginal + marginal.transpose()).eval();
+      // Conditional on the drift (and the other GDs), marginal over this GD's own range bias.
+      Eigen::Matrix3d Hb = Eigen::Matrix3d::Identity();
+      for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 2; ++c) Hb(r, c) = H.coeff(i + r, i + c);
+      if (P.bias_w > 0) {
+        const auto ib = P.bias0 + static_cast<Eigen::Index>(b);
+        Hb(2, 2) = H.coeff(ib, ib);
+        Hb(2, 0) = Hb(0, 2) = H.coeff(ib, i);
+        Hb(2, 1) = Hb(1, 2) = H.coeff(ib, i + 1);
+      }
+      const Eigen::Matrix2d conditional = Eigen::Matrix3d(Hb.inverse()).topLeftCorner<2, 2>();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(marginal - conditional);
+      const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
+      out[b] = {marginal, eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose()};
+    }
+    return out;
+  };
   Theta cov_model = best;
   cov_model.sgm = std::max(best.sgm, sigma_cfg);
-  const Problem::Weights wc = P.weights(cov_model);
-  Eigen::VectorXd g;
-  const Sparse H = P.normal_equations(x, wc, g);
-  Eigen::SimplicialLDLT<Sparse> ldlt;
-  ldlt.compute(H);
-  if (ldlt.info() != Eigen::Success) return fail("singular joint normal equations");
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(P.n, static_cast<Eigen::Index>(2 * P.J));
-  for (Eigen::Index c = 0; c < E.cols(); ++c) E(c, c) = 1;
-  const Eigen::MatrixXd Hinv_cols = ldlt.solve(E);
-  const auto nJ = static_cast<Eigen::Index>(2 * P.J);
-  const Eigen::MatrixXd Hd(H.topLeftCorner(nJ, nJ));
+  auto covs = covariances(cov_model);
+  if (!covs) return fail("singular joint normal equations");
+  double flight_s = 0;
+  for (const auto& [id, d] : P.drones) flight_s = std::max(flight_s, ns_to_s(d.t1_ns - d.t0_ns));
+  if (flight_s > cov_model.tau) {
+    Theta slow = cov_model;
+    slow.tau = flight_s;
+    if (const auto slow_covs = covariances(slow))
+      for (size_t b = 0; b < P.J; ++b)
+        if ((*slow_covs)[b].common.trace() > (*covs)[b].common.trace()) (*covs)[b] = (*slow_covs)[b];
+  }
 
   DriftTrack out;
   for (size_t b = 0; b < P.J; ++b) {
     const auto i = static_cast<Eigen::Index>(2 * b);
     GdDrift gdr;
     gdr.xy_m = x.segment<2>(i);
-    gdr.marginal_cov_m2 = Hinv_cols.block<2, 2>(i, i);
-    gdr.marginal_cov_m2 = 0.5 * (gdr.marginal_cov_m2 + gdr.marginal_cov_m2.transpose()).eval();
-    const Eigen::Matrix2d conditional = Eigen::Matrix2d(Hd.block<2, 2>(i, i)).inverse();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(gdr.marginal_cov_m2 - conditional);
-    const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
-    gdr.common_cov_m2 = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+    gdr.marginal_cov_m2 = (*covs)[b].marginal;
+    gdr.common_cov_m2 = (*covs)[b].common;
     if (P.R == 0) {
       // No absolute reference: the scene's translation is not observable at all (the prior's zero
       // mean is no measurement); the region carries the GPS's own level for it, as lsq's does.
@@ -561,13 +638,15 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
       gdr.marginal_cov_m2 += sigma_cfg * sigma_cfg * Eigen::Matrix2d::Identity();
     }
     for (const Obs& o : P.obs) gdr.measurements += o.gd == b ? 1 : 0;
+    if (P.bias_w > 0) gdr.range_bias_m = P.bias(x, b);
     out.gds.emplace(std::string(gds[gd_of[b]].gd_id), gdr);
   }
   for (const auto& [id, d] : P.drones) {
     DroneDrift dd;
     dd.t0_ns = d.t0_ns;
     dd.spacing_s = p.knot_spacing_s;
-    for (size_t k = 0; k < d.knots; ++k) dd.knots.push_back(seg(x, d.offset + k));
+    // The whole GPS error at each knot: the Gauss-Markov part plus the constant offset.
+    for (size_t k = 0; k < d.knots; ++k) dd.knots.push_back(seg(x, d.offset + k) + seg(x, d.slow));
     out.drones.emplace(id, std::move(dd));
   }
   out.sigma_lin_m = P.sigma_xy(cov_model);
@@ -584,6 +663,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
   out.note = fmt_model(out.model);
   if (!out.referenced)
     out.note += "; no ground reference: the translation common to all GDs is unobservable (region widened)";
+  if (debug) std::fprintf(stderr, "drift final: %s (%zu measurements)\n", out.note.c_str(), out.measurements);
   for (const ReferenceCheck& c : out.references)
     if (!c.used) out.note += "; " + c.drone_id + " " + c.phase + " dropped (" + c.why + ")";
   return out;

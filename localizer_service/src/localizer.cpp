@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "uavloc/localization/robust.hpp"
 
@@ -142,6 +144,16 @@ std::span<const Measurement> Localizer::prepared(const Gd& gd, std::vector<Measu
   return ms;
 }
 
+namespace {
+// robust's estimate of the GD module's range offset, after what the estimate rests on.
+std::string with_range_bias(const std::string& note, const Estimate& e) {
+  if (!std::isfinite(e.range_bias_m)) return note;
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "range bias %+.3f m", e.range_bias_m);
+  return note.empty() ? std::string(buf) : std::string(buf) + "; " + note;
+}
+}  // namespace
+
 Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
   if (gd.measurements.empty()) return NotLocalized{"no measurements", 0};
   AlgorithmParams ap = params_.algorithm;
@@ -159,7 +171,7 @@ Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
       ap.drift_cov_m2 = it->second.common_cov_m2;
       ap.drift_crb_m = std::sqrt(it->second.marginal_cov_m2.trace());
       Result r = a.fn(corrected, ap);
-      if (auto* e = std::get_if<Estimate>(&r)) e->note = drift_->note;
+      if (auto* e = std::get_if<Estimate>(&r)) e->note = with_range_bias(drift_->note, *e);
       return r;
     }
   }
@@ -168,6 +180,7 @@ Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
     e->note = drift_ ? "per-GD fit: not localizable in the joint drift fit"
                      : "per-GD fit, no GPS drift correction: " +
                            (drift_why_not_.empty() ? std::string("not estimated yet") : drift_why_not_);
+    e->note = with_range_bias(e->note, *e);
   }
   return r;
 }

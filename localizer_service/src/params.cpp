@@ -21,6 +21,12 @@ LocalizerParams params_from_config(const config::StationConfig& cfg, const Param
   p.algorithm.environment = static_cast<Environment>(static_cast<int>(em.environment()));
   p.algorithm.nlos_bias_m = em.nlos_bias_m();
   p.algorithm.nlos_range_m = em.nlos_range_m();
+  p.algorithm.range_bias_sigma_m = em.range_bias_sigma_m();
+  if (!(p.algorithm.range_bias_sigma_m >= 0) || !(p.algorithm.range_bias_sigma_m < 10))
+    throw std::invalid_argument("error_model.range_bias_sigma_m must be in [0, 10) m");
+  p.algorithm.range_scale_sigma = em.range_scale_sigma();
+  if (!(p.algorithm.range_scale_sigma >= 0) || !(p.algorithm.range_scale_sigma < 0.5))
+    throw std::invalid_argument("error_model.range_scale_sigma must be in [0, 0.5)");
   if (!(p.algorithm.nlos_bias_m >= 0))
     throw std::invalid_argument("error_model.nlos_bias_m must be >= 0");
   p.algorithm.target_ground_m = l.target_ground_distance_m();

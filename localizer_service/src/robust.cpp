@@ -24,7 +24,8 @@ double weight(double u, const AlgorithmParams& p) { return robust_weight(u, p.ro
 
 struct Fit {
   Eigen::Vector2d xy_m;
-  double cost = 0;  // sum of rho(r_i / sigma_i)
+  double bias_m = 0;  // the GD module's constant range offset (0 unless params.range_bias_sigma_m > 0)
+  double cost = 0;    // sum of rho(r_i / sigma_i) + the bias's prior
   bool converged = false;
 };
 
@@ -33,40 +34,74 @@ struct Model {
   std::vector<double> sig, slant;
 };
 
-double total_loss(const Ms& ms, const Model& md, const Eigen::Vector3d& q, const AlgorithmParams& p) {
+// The range model: slant_i = |W_i - q| + b + noise, b a constant per module with a Gaussian prior
+// of range_bias_sigma_m (when > 0; else b = 0 and not an unknown).
+double total_loss(const Ms& ms, const Model& md, const Eigen::Vector3d& q, double b, const AlgorithmParams& p) {
   double c = 0;
   for (size_t i = 0; i < ms.size(); ++i)
-    c += loss(((ms[i]->waypoint_m - q).norm() - md.slant[i]) / md.sig[i], p);
+    c += loss(((ms[i]->waypoint_m - q).norm() + b - md.slant[i]) / md.sig[i], p);
+  if (p.range_bias_sigma_m > 0) c += 0.5 * (b / p.range_bias_sigma_m) * (b / p.range_bias_sigma_m);
   return c;
+}
+
+// The normal equations of (x, y, b) at q, b with the robust weights there; the 3rd row and column
+// are the bias's (its prior included); chi2 and wsum of the weighted whitened residuals.
+struct Normal {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  Eigen::Vector3d js = Eigen::Vector3d::Zero();  // sum w_i j_i s_i: how a range scale moves the fit
+  double chi2 = 0, wsum = 0, rss = 0;
+};
+Normal normal(const Ms& ms, const Model& md, const Eigen::Vector3d& q, double b, const AlgorithmParams& p) {
+  Normal n;
+  for (size_t i = 0; i < ms.size(); ++i) {
+    const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
+    const double rho = std::max(diff.norm(), 1e-9);
+    const double r = rho + b - md.slant[i];
+    Eigen::Vector3d j;
+    j << diff.head<2>() / rho, 1.0;
+    const double u = r / md.sig[i];
+    const double wu = weight(u, p);
+    const double w = wu / (md.sig[i] * md.sig[i]);
+    n.H += w * j * j.transpose();
+    n.g += w * r * j;
+    n.js += w * md.slant[i] * j;
+    n.chi2 += wu * u * u;
+    n.wsum += wu;
+    n.rss += r * r;
+  }
+  if (p.range_bias_sigma_m > 0) {
+    const double pb = 1 / (p.range_bias_sigma_m * p.range_bias_sigma_m);
+    n.H(2, 2) += pb;
+    n.g(2) += pb * b;
+  } else {
+    n.H.row(2).setZero();
+    n.H.col(2).setZero();
+    n.H(2, 2) = 1;  // b stays 0
+    n.g(2) = 0;
+    n.js(2) = 0;
+  }
+  return n;
 }
 
 // Iteratively reweighted Gauss-Newton with step halving on the robust cost.
 Fit irls(const Ms& ms, const Model& md, const Eigen::Vector2d& start, const AlgorithmParams& p) {
-  const std::vector<double>& sig = md.sig;
   Eigen::Vector3d q(start.x(), start.y(), p.gd_height_m);
-  Fit out{start, total_loss(ms, md, q, p), false};
+  double b = 0;
+  Fit out{start, 0, total_loss(ms, md, q, b, p), false};
   for (int it = 0; it < 2 * p.max_iterations; ++it) {
-    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
-    Eigen::Vector2d g = Eigen::Vector2d::Zero();
-    for (size_t i = 0; i < ms.size(); ++i) {
-      const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
-      const double rho = std::max(diff.norm(), 1e-9);
-      const double r = rho - md.slant[i];
-      const Eigen::Vector2d j = diff.head<2>() / rho;
-      const double w = weight(r / sig[i], p) / (sig[i] * sig[i]);
-      H += w * j * j.transpose();
-      g += w * r * j;
-    }
-    const Eigen::Vector2d step = H.ldlt().solve(-g);
+    const Normal n = normal(ms, md, q, b, p);
+    const Eigen::Vector3d step = n.H.ldlt().solve(-n.g);
     if (!step.allFinite()) break;
     const double c0 = out.cost;
     double alpha = 1;
     bool decreased = false;
     Eigen::Vector3d next = q;
-    double c1 = c0;
+    double next_b = b, c1 = c0;
     for (int k = 0; k < 30; ++k, alpha /= 2) {
-      next.head<2>() = q.head<2>() + alpha * step;
-      c1 = total_loss(ms, md, next, p);
+      next.head<2>() = q.head<2>() + alpha * step.head<2>();
+      next_b = b + alpha * step(2);
+      c1 = total_loss(ms, md, next, next_b, p);
       if (c1 <= c0) {
         decreased = true;
         break;
@@ -77,6 +112,7 @@ Fit irls(const Ms& ms, const Model& md, const Eigen::Vector2d& start, const Algo
       break;
     }
     q = next;
+    b = next_b;
     out.cost = c1;
     // IRLS converges linearly: a micrometre step is converged for a position.
     if ((alpha * step).norm() < std::max(p.tolerance_m, 1e-6)) {
@@ -85,7 +121,8 @@ Fit irls(const Ms& ms, const Model& md, const Eigen::Vector2d& start, const Algo
     }
   }
   out.xy_m = q.head<2>();
-  if (!out.xy_m.allFinite()) out.converged = false;
+  out.bias_m = b;
+  if (!out.xy_m.allFinite() || !std::isfinite(b)) out.converged = false;
   return out;
 }
 
@@ -173,7 +210,6 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
     md.sig[i] = measurement_sigma_m(*ms[i], p);
     md.slant[i] = ms[i]->slant_m - range_error(*ms[i], p).bias_m;
   }
-  const std::vector<double>& sig = md.sig;
 
   // The linearised circle system (fit_common.hpp) gives the start and tells collinear geometry.
   const Linearised lin = linearise(ms);
@@ -218,35 +254,35 @@ Result robust(std::span<const Measurement> measurements, const AlgorithmParams& 
   if ((fit.xy_m - centre).norm() > 2 * max_slant_m + spread_major_m)
     return NotLocalized{"diverged: solution farther from the waypoints than any range", n};
 
-  // Covariance at the solution with the final robust weights.
+  // Covariance at the solution with the final robust weights; the position's marginal over the
+  // range bias (the 3x3 inverse's 2x2 block): where the geometry cannot tell the bias, its prior's
+  // uncertainty is in the region.
   const Eigen::Vector3d q(fit.xy_m.x(), fit.xy_m.y(), p.gd_height_m);
-  Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
-  double chi2 = 0, rss = 0, wsum = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d diff = q - ms[i]->waypoint_m;
-    const double rho = std::max(diff.norm(), 1e-9);
-    const double r = rho - md.slant[i];
-    const Eigen::Vector2d j = diff.head<2>() / rho;
-    const double u = r / sig[i];
-    const double w = weight(u, p);
-    H += w / (sig[i] * sig[i]) * j * j.transpose();
-    chi2 += w * u * u;
-    wsum += w;
-    rss += r * r;
-  }
+  const Normal nq = normal(ms, md, q, fit.bias_m, p);
+  const double chi2 = nq.chi2, rss = nq.rss, wsum = nq.wsum;
+  const Eigen::Matrix2d H = nq.H.topLeftCorner<2, 2>();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> h_eig(H);
   if (!(h_eig.eigenvalues()(0) > 1e-12 * std::max(1.0, h_eig.eigenvalues()(1))))
     return NotLocalized{"degenerate geometry: singular normal equations at the solution", n};
+  const Eigen::Matrix3d H3_inv = nq.H.inverse();
+  Eigen::Matrix2d H_inv = H3_inv.topLeftCorner<2, 2>();
+  // A range scale error k (every slant (1 + k) times the true one) moves the fit by k H^-1 sum w j s:
+  // carried along that direction with its sigma.
+  if (p.range_scale_sigma > 0) {
+    const Eigen::Vector2d vk = (H3_inv * nq.js).head<2>();
+    H_inv += p.range_scale_sigma * p.range_scale_sigma * vk * vk.transpose();
+  }
   const double dof = std::max(1.0, wsum - 2);
   const double scale = std::max(1.0, chi2 / dof);
   const double sigma_roll = rolling_sigma_m(p);
   Estimate e;
   e.xy_m = fit.xy_m;
-  e.cov_m2 = scale * H.inverse() + (p.drift_corrected ? p.drift_cov_m2
+  e.cov_m2 = scale * H_inv + (p.drift_corrected ? p.drift_cov_m2
                                                       : sigma_roll * sigma_roll * Eigen::Matrix2d::Identity());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> cov_eig(e.cov_m2);
   e.bound_m = std::sqrt(kChi2_2dof_95 * std::max(0.0, cov_eig.eigenvalues()(1)));
   e.measurements_used = n;
+  if (p.range_bias_sigma_m > 0) e.range_bias_m = fit.bias_m;
   e.rms_residual_m = std::sqrt(rss / static_cast<double>(n));
   std::vector<Measurement> used;
   used.reserve(n);

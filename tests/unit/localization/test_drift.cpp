@@ -2,6 +2,8 @@
 // shards, and the NLoS expectation of the error model (robust.hpp range_error).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <random>
 
@@ -241,6 +243,96 @@ TEST(Drift, AReferenceTheGpsModelCannotExplainIsDropped) {
   EXPECT_NE(track->references[0].why.find("launch elsewhere"), std::string::npos) << track->references[0].why;
   EXPECT_NE(track->note.find("no ground reference"), std::string::npos) << track->note;
   for (const auto& e : f.robust_errors(&*track)) EXPECT_LT(e.norm(), 1.0);
+}
+
+// A GPS error the ranges cannot see - a constant offset and a slow trend over the whole flight (a
+// walk, a bias) - is the slow part of the model: the references at both ends pin it, the estimates
+// are not moved by it and the track follows it.
+TEST(Drift, ASlowGpsOffsetAndTrendArePinnedByTheReferencesAtBothEnds) {
+  for (unsigned seed = 1; seed <= 2; ++seed) {
+    DriftFlight f(seed, 0, 0.05);  // no Gauss-Markov part
+    const Eigen::Vector2d offset(0.35, -0.25), trend(-0.3, 0.2);  // trend: the change start to end
+    const int64_t t_end = f.measured.front().back().stamp_ns;
+    auto gps = [&](int64_t t) { return Eigen::Vector2d(offset + trend * (static_cast<double>(t) / t_end)); };
+    for (size_t j = 0; j < f.gds.size(); ++j)
+      for (Measurement& m : f.measured[j]) {
+        m.waypoint_m.head<2>() += gps(m.stamp_ns);
+        m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
+      }
+    std::vector<GroundReference> refs(2);
+    refs[0] = {"drone1", "before takeoff", {}, 0.01};
+    refs[1] = {"drone1", "after landing", {}, 0.01};
+    for (int i = 0; i < 50; ++i) {
+      refs[0].samples.emplace_back(-i * kStepNs, gps(0));
+      refs[1].samples.emplace_back(t_end + i * kStepNs, gps(t_end));
+    }
+    const auto track = estimate_drift(f.refs(), drift_params(), refs);
+    ASSERT_TRUE(track) << seed;
+    EXPECT_TRUE(track->referenced);
+    for (const auto& e : f.robust_errors(&*track)) EXPECT_LT(e.norm(), 0.05) << seed << " " << track->note;
+    const DroneDrift& dd = track->drones.at("drone1");
+    for (int64_t t : {int64_t{0}, t_end / 3, t_end / 2, t_end})
+      EXPECT_LT((dd.at(t) - gps(t)).norm(), 0.05) << seed << " t " << t;
+  }
+}
+
+// Each GD's module ranges with its own constant offset (antenna delay): with the prior on, robust
+// estimates it per GD and the positions do not carry it.
+TEST(Drift, APerGdRangeOffsetIsEstimated) {
+  DriftFlight f(3, 0, 0.03);
+  const double offsets[] = {0.09, -0.08, 0.06, -0.05, 0.1, -0.1, 0.03, -0.02, 0.07, -0.06};
+  for (size_t j = 0; j < f.gds.size(); ++j)
+    for (Measurement& m : f.measured[j]) {
+      m.slant_m += offsets[j % 10];
+      m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
+    }
+  const auto raw = f.robust_errors(nullptr);
+  f.params.range_bias_sigma_m = 0.05;
+  const GroundReference ref = f.reference_at_start(50);
+  const auto track = estimate_drift(f.refs(), drift_params(), std::span(&ref, 1));
+  ASSERT_TRUE(track);
+  for (size_t j = 0; j < f.gds.size(); ++j) {
+    EXPECT_NEAR(track->gds.at("GD" + std::to_string(j + 1)).range_bias_m, offsets[j % 10], 0.03) << "GD" << j + 1;
+    AlgorithmParams p = f.params;
+    p.gd_height_m = f.gds[j].z();
+    const Result r = robust(f.measured[j], p);
+    ASSERT_TRUE(localized(r));
+    EXPECT_NEAR(std::get<Estimate>(r).range_bias_m, offsets[j % 10], 0.03) << "GD" << j + 1;
+  }
+  EXPECT_LT(rms(f.robust_errors(&*track)), 0.5 * rms(raw)) << rms(raw);
+}
+
+// Every range 0.4 % long (the tag's clock): robust's region carries a scale error of
+// range_scale_sigma along the direction it moves each estimate, so the regions hold.
+TEST(Drift, RobustsRegionCarriesARangeScale) {
+  DriftFlight f(4, 0, 0.03);
+  for (size_t j = 0; j < f.gds.size(); ++j)
+    for (Measurement& m : f.measured[j]) {
+      m.slant_m *= 1.004;
+      m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
+    }
+  // GDs localized, and how many of them hold their error in their 95 % region.
+  auto inside = [&](double scale_sigma) {
+    std::pair<int, int> n{0, 0};
+    for (size_t j = 0; j < f.gds.size(); ++j) {
+      AlgorithmParams p = f.params;
+      p.gd_height_m = f.gds[j].z();
+      p.gamma_d_m = 0.05;  // a near-perfect GPS: the scale is the error
+      p.range_scale_sigma = scale_sigma;
+      const Result r = robust(f.measured[j], p);
+      if (!localized(r)) continue;
+      ++n.first;
+      const Estimate& e = std::get<Estimate>(r);
+      const Eigen::Vector2d d = e.xy_m - f.gds[j].head<2>();
+      n.second += d.transpose() * e.cov_m2.inverse() * d <= 5.991 ? 1 : 0;
+    }
+    return n;
+  };
+  const auto without = inside(0), with = inside(0.005);
+  EXPECT_GE(with.first, 8);
+  EXPECT_EQ(with.first, without.first);
+  EXPECT_LT(without.second, without.first - 2);
+  EXPECT_EQ(with.second, with.first);
 }
 
 // --- the localizer: takeoff fixes from the poses, shards ---

@@ -206,6 +206,31 @@ TEST(Lsq, SkipsNonFiniteMeasurements) {
   EXPECT_LT((e.xy_m - gd.head<2>()).norm(), 1e-6);
 }
 
+// A constant offset on every range of a GD seen from one side moves lsq's estimate, and its
+// residuals cannot show it: with range_bias_sigma_m the region carries it (and a common scale).
+TEST(Lsq, TheRegionCarriesSystematicRangeErrors) {
+  const Eigen::Vector3d gd(0, 0, 1);
+  std::vector<Eigen::Vector3d> one_side;
+  for (const auto& w : scan_waypoints())
+    if (w.x() > 5 && w.x() < 45) one_side.push_back(w + Eigen::Vector3d(-20, -20, 0));
+  auto ms = measure(one_side, gd, 45);
+  for (auto& m : ms) {
+    m.slant_m += 0.10;
+    m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), gd.z());
+  }
+  AlgorithmParams p = params_for(gd);
+  const Estimate plain = expect_localized(lsq(ms, p));
+  p.range_bias_sigma_m = 0.05;
+  p.range_scale_sigma = 0.005;
+  const Estimate carried = expect_localized(lsq(ms, p));
+  EXPECT_EQ(plain.xy_m, carried.xy_m);  // the estimate is the same, the region is not
+  const Eigen::Vector2d e = carried.xy_m - gd.head<2>();
+  EXPECT_GT(e.norm(), 0.03) << "the offset must move a one-sided estimate";
+  EXPECT_GT(e.transpose() * plain.cov_m2.inverse() * e, 5.991);
+  EXPECT_LT(e.transpose() * carried.cov_m2.inverse() * e, 5.991);
+  EXPECT_GT(carried.bound_m, plain.bound_m);
+}
+
 TEST(Registry, FindsAlgorithmsByName) {
   const AlgorithmInfo* a = find_algorithm("lsq");
   ASSERT_NE(a, nullptr);

@@ -60,6 +60,15 @@ struct AlgorithmParams {
   double drift_sigma_xy_m = 0;
   Eigen::Matrix2d drift_cov_m2 = Eigen::Matrix2d::Zero();
   double drift_crb_m = std::numeric_limits<double>::quiet_NaN();
+  // robust: each GD's module has a constant range offset (the DWM1001's antenna-delay calibration
+  // error, a few centimetres): estimated per GD with this prior (1 sigma; 0: not modelled). Where
+  // the geometry cannot tell it from the position, its prior's uncertainty widens the region.
+  double range_bias_sigma_m = 0;
+  // robust and lsq: a range scale error common to every range (measured = (1 + k) true: the tag's
+  // clock, a propagation speed off) of this sigma (e.g. 0.005 = 0.5 %; 0: none) is carried in the
+  // region along the direction it moves the estimate. Not estimated: a fit of k absorbs other
+  // range-dependent errors (altitude, NLoS) and moves every estimate with them.
+  double range_scale_sigma = 0;
   int max_iterations = 50;             // Gauss-Newton
   double tolerance_m = 1e-9;           // Gauss-Newton stops when a step is shorter than this
 };
@@ -76,6 +85,8 @@ struct Estimate {
   // What the estimate rests on when that is not the algorithm's plain model (robust: the GPS model
   // learnt, references dropped, a fallback and why); empty otherwise.
   std::string note;
+  // robust with range_bias_sigma_m > 0: the GD module's range offset estimated (m), else NaN.
+  double range_bias_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct NotLocalized {

@@ -8,9 +8,10 @@
 // the drone's true track is observable from the ranges; only a rigid motion of the whole scene
 // is not, and the drift's prior (zero mean, sigma from gamma_d, correlation tau) fixes that.
 //
-// Model: per drone, the horizontal drift d(t) is linear between knots every knot_spacing_s;
-// true drone position = reported waypoint - (d(t), 0). Unknowns: every localizable GD's (x, y) and
-// every knot. Cost: robust loss (Huber or Cauchy as `robust`) on the whitened slant residuals
+// Model: per drone, the horizontal GPS error is c + d(t): c a constant offset (a bias, the slow
+// part of a walk or of a drift of tau of minutes, prior sigma = the configured GPS level), d(t)
+// linear between knots every knot_spacing_s; true drone position = reported waypoint - (c + d(t), 0).
+// Unknowns: every localizable GD's (x, y), every drone's c and every knot. Cost: robust loss (Huber or Cauchy as `robust`) on the whitened slant residuals
 // (sigma^2 = sigma_s^2 + sigma_z^2 (dz/s)^2 + sigma_lin^2 (d/s)^2, sigma_lin the drift's
 // deviation from a straight line within a knot interval), plus the exact Gauss-Markov prior of the
 // knots (d_0 ~ N(0, sigma^2), d_k+1 - phi d_k ~ N(0, sigma^2 (1 - phi^2)), phi = exp(-spacing /
@@ -29,6 +30,9 @@
 // search. A white GPS then learns sigma_gm ~ 0 (no drift to correct, lsq-like weighting), a slowly
 // drifting one a long tau. Without any reference the common translation rests on the prior, whose
 // level the ranges cannot observe: the covariance then uses max(learnt, configured) sigma_gm.
+//
+// Each GD's module may have a constant range offset (AlgorithmParams::range_bias_sigma_m > 0): one
+// unknown per GD with that Gaussian prior, so the drift does not absorb it.
 //
 // Each GD's result carries the marginal covariance of its position under the model (the joint
 // inverse Hessian's 2x2 block) and the part of it the per-GD fit cannot see (marginal minus
@@ -76,6 +80,7 @@ struct GdDrift {
   Eigen::Matrix2d marginal_cov_m2 = Eigen::Matrix2d::Zero();
   Eigen::Matrix2d common_cov_m2 = Eigen::Matrix2d::Zero();  // marginal - conditional (PSD-clamped)
   size_t measurements = 0;
+  double range_bias_m = 0;  // the GD module's range offset (0 when not modelled)
 };
 
 // The drone standing on its surveyed take-off point (before takeoff or after landing): each sample

@@ -11,8 +11,10 @@
 //   solved with Eigen's SVD. Then Gauss-Newton with step halving on the slant residuals
 //   |W_i - (x, y, z_gd)| - s_i.
 // - Covariance sigma^2 (J^T J)^-1 with sigma^2 = max(RSS / (n - 2), (eps_s / 2)^2), so that three
-//   exact measurements do not claim zero error; bound_m = sqrt(5.991 * largest eigenvalue), the
-//   radius of the 95 % error ellipse's major axis.
+//   exact measurements do not claim zero error; plus gamma_d's isotropic term, and the systematic
+//   range errors' (a constant offset of range_bias_sigma_m, a scale of range_scale_sigma) projected
+//   on the position by (J^T J)^-1 J^T (the residuals cannot show them); bound_m =
+//   sqrt(5.991 * largest eigenvalue), the radius of the 95 % error ellipse's major axis.
 // Not localized: fewer than 3 usable measurements ("insufficient: ..."), ground projections
 // (nearly) collinear or a mirror solution that fits as well ("degenerate geometry: ..."), or
 // Gauss-Newton not converging ("diverged: ...").
