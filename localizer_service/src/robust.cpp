@@ -165,20 +165,26 @@ double measurement_sigma_m(const Measurement& m, const AlgorithmParams& p) {
 
 double cramer_rao_bound_m(std::span<const Measurement> measurements, const Eigen::Vector2d& xy_m,
                           const AlgorithmParams& p) {
-  Eigen::Matrix2d F = Eigen::Matrix2d::Zero();
+  // The Fisher information of (x, y) and, when modelled, the module's range bias with its prior
+  // (the bound of what robust estimates); the position's block of its inverse.
+  Eigen::Matrix3d F = Eigen::Matrix3d::Zero();
   const Eigen::Vector3d q(xy_m.x(), xy_m.y(), p.gd_height_m);
   for (const Measurement& m : measurements) {
     const Eigen::Vector3d diff = q - m.waypoint_m;
     const double rho = diff.norm();
     if (!(rho > 0)) continue;
-    const Eigen::Vector2d g = diff.head<2>() / rho;
+    Eigen::Vector3d g;
+    g << diff.head<2>() / rho, 1.0;
     const double s = measurement_sigma_m(m, p);
     F += g * g.transpose() / (s * s);
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(F);
+  const Eigen::Matrix2d Fxy = F.topLeftCorner<2, 2>();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(Fxy);
   if (!(eig.eigenvalues()(0) > 1e-12 * std::max(1.0, eig.eigenvalues()(1))))
     return std::numeric_limits<double>::quiet_NaN();
-  return std::sqrt(F.inverse().trace());
+  if (!(p.range_bias_sigma_m > 0)) return std::sqrt(Fxy.inverse().trace());
+  F(2, 2) += 1 / (p.range_bias_sigma_m * p.range_bias_sigma_m);
+  return std::sqrt(F.inverse().topLeftCorner<2, 2>().trace());
 }
 
 Result robust(std::span<const Measurement> measurements, const AlgorithmParams& p) {

@@ -16,8 +16,13 @@
 //   degree of freedom when that exceeds 1, plus the rolling error's isotropic term (the GPS drift is
 //   common to many waypoints: no fit averages it away); bound_m = the 95 % radius of that
 //   covariance's major axis, sqrt(5.991 lambda_max).
-// - crb_m: the Cramer-Rao bound of the geometry, sqrt(trace(F^-1)), F = sum g_i g_i^T / sigma_i^2,
-//   g_i = (p - W_i)_xy / |p - W_i| at the estimate (independent Gaussian errors of sigma_i).
+// - The module's range bias (range_bias_sigma_m > 0): slant_i = |W_i - p| + b + noise, b a third
+//   unknown with that Gaussian prior; the covariance is the position's marginal over b. A range
+//   scale (range_scale_sigma > 0) is not estimated; the covariance carries it along the direction
+//   it moves the fit (H^-1 sum w_i j_i s_i times its sigma).
+// - crb_m: the Cramer-Rao bound of the geometry, the position's block of F^-1, F = sum g_i g_i^T /
+//   sigma_i^2 (+ the bias's prior), g_i = ((p - W_i)_xy / |p - W_i|, 1) at the estimate
+//   (independent Gaussian errors of sigma_i).
 // - With params.drift_corrected (the localizer estimated the drone's drift jointly from every GD,
 //   drift.hpp, and corrected the waypoints), the rolling terms above are the correction's: the
 //   per-measurement drift left (drift_sigma_xy_m) and the common uncertainty (drift_cov_m2); crb_m is
@@ -52,8 +57,9 @@ RangeError range_error(const Measurement& m, const AlgorithmParams& params);
 // rolling sigma when params.drift_corrected).
 double measurement_sigma_m(const Measurement& m, const AlgorithmParams& params);
 
-// The Cramer-Rao bound (m) of `measurements` for a GD at (xy, params.gd_height_m); NaN when the
-// Fisher information is singular.
+// The Cramer-Rao bound (m) of `measurements` for a GD at (xy, params.gd_height_m), with the
+// module's range bias an unknown of prior range_bias_sigma_m when that is > 0 (what robust
+// estimates); NaN when the position's Fisher information is singular.
 double cramer_rao_bound_m(std::span<const Measurement> measurements, const Eigen::Vector2d& xy_m,
                           const AlgorithmParams& params);
 
