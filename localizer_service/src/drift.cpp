@@ -235,6 +235,22 @@ class Problem {
     return H;
   }
 
+  // J^T W s: how every unknown answers a range scale (each slant s_i (1 + k) times the true one).
+  Eigen::VectorXd range_scale_gradient(const Eigen::VectorXd& v, const Weights& w) const {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(n);
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const Obs& o = obs[i];
+      Eigen::Vector2d u;
+      const double r = residual(o, v, &u);
+      const double wi = wgt(r / w.sig[i]) / (w.sig[i] * w.sig[i]) * o.slant_m;
+      const size_t blocks[4] = {o.gd, o.knot, o.knot + 1, o.slow};
+      const double coef[4] = {-1.0, -(1 - o.a), -o.a, -1.0};
+      for (int a = 0; a < 4; ++a) out.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += wi * coef[a] * u;
+      if (bias_w > 0) out(bias0 + static_cast<Eigen::Index>(o.gd)) += wi;
+    }
+    return out;
+  }
+
   // Damped Gauss-Newton (step halving) from x0 under GPS model t; the Laplace evidence at the end.
   FitResult fit(const Theta& t, const Eigen::VectorXd& x0) const {
     const Weights w = weights(t);
@@ -607,6 +623,17 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(marginal - conditional);
       const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
       out[b] = {marginal, eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose()};
+    }
+    // A range scale k (not estimated: a fit of it absorbs other range-dependent errors) moves the
+    // joint solution by k H^-1 J^T W s, through the drift too: each GD's share of that motion enters
+    // its common uncertainty with the scale's sigma.
+    if (P.ap.range_scale_sigma > 0) {
+      const Eigen::VectorXd shift = ldlt.solve(P.range_scale_gradient(x, wc));
+      const double sk2 = P.ap.range_scale_sigma * P.ap.range_scale_sigma;
+      for (size_t b = 0; b < P.J; ++b) {
+        const Eigen::Vector2d d = shift.segment<2>(static_cast<Eigen::Index>(2 * b));
+        out[b].common += sk2 * d * d.transpose();  // (the marginal stays the model's bound)
+      }
     }
     return out;
   };

@@ -34,4 +34,9 @@ add_test(NAME accuracy_mismatch_runs COMMAND study_accuracy --suite mismatch --s
 add_test(NAME accuracy_mismatch_checks
   COMMAND study_accuracy --suite mismatch --seeds 1-3 --check
           --scenarios paper,gps-white,gm-5,gps-mixture,launch-away-surveyed)
-set_tests_properties(accuracy_mismatch_runs accuracy_mismatch_checks PROPERTIES LABELS "unit;accuracy" TIMEOUT 600)
+# The same on the slow GPS errors and the systematic range errors (robust's constant GPS offset,
+# range bias and carried scale), in a second test so the two run side by side.
+add_test(NAME accuracy_mismatch_checks_slow_and_systematic
+  COMMAND study_accuracy --suite mismatch --seeds 1-3 --check --scenarios gm-300,gps-walk,anchor-bias,range-scale)
+set_tests_properties(accuracy_mismatch_runs accuracy_mismatch_checks accuracy_mismatch_checks_slow_and_systematic
+  PROPERTIES LABELS "unit;accuracy" TIMEOUT 600)

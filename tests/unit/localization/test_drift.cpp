@@ -335,6 +335,45 @@ TEST(Drift, RobustsRegionCarriesARangeScale) {
   EXPECT_EQ(with.second, with.first);
 }
 
+// The same scale through the joint fit: the drift absorbs part of it and moves every GD together;
+// the joint common uncertainty carries that motion (range_scale_sigma), so robust's regions hold.
+TEST(Drift, TheJointRegionCarriesARangeScale) {
+  DriftFlight f(4, 0, 0.03);
+  for (size_t j = 0; j < f.gds.size(); ++j)
+    for (Measurement& m : f.measured[j]) {
+      m.slant_m *= 1.006;
+      m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
+    }
+  GroundReference refs[2] = {f.reference_at_start(50), f.reference_at_start(50)};
+  refs[1].phase = "after landing";
+  for (auto& [t, xy] : refs[1].samples) t += f.measured.front().back().stamp_ns + 60 * kStepNs;
+  auto inside = [&](double scale_sigma) {
+    f.params.range_scale_sigma = scale_sigma;
+    const auto track = estimate_drift(f.refs(), drift_params(), refs);
+    EXPECT_TRUE(track);
+    int n = 0;
+    for (size_t j = 0; track && j < f.gds.size(); ++j) {
+      AlgorithmParams p = f.params;
+      p.gd_height_m = f.gds[j].z();
+      std::vector<Measurement> ms = f.measured[j];
+      for (auto& m : ms) m = track->corrected(m, p.gd_height_m);
+      const GdDrift& g = track->gds.at(ms.front().gd_id);
+      p.drift_corrected = true;
+      p.drift_sigma_xy_m = track->sigma_lin_m;
+      p.drift_cov_m2 = g.common_cov_m2;
+      const Result r = robust(ms, p);
+      if (!localized(r)) continue;
+      const Estimate& e = std::get<Estimate>(r);
+      const Eigen::Vector2d d = e.xy_m - f.gds[j].head<2>();
+      n += d.transpose() * e.cov_m2.inverse() * d <= 5.991 ? 1 : 0;
+    }
+    return n;
+  };
+  const int without = inside(0), with = inside(0.005);
+  EXPECT_LT(without, 8);
+  EXPECT_GE(with, 9);
+}
+
 // --- the localizer: takeoff fixes from the poses, shards ---
 
 class LocalizerDrift : public ::testing::Test {

@@ -78,7 +78,9 @@ struct DroneDrift {
 struct GdDrift {
   Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();  // the joint fit's position
   Eigen::Matrix2d marginal_cov_m2 = Eigen::Matrix2d::Zero();
-  Eigen::Matrix2d common_cov_m2 = Eigen::Matrix2d::Zero();  // marginal - conditional (PSD-clamped)
+  // marginal - conditional (PSD-clamped), plus what a range scale of range_scale_sigma would move
+  // the joint solution by (not estimated, carried)
+  Eigen::Matrix2d common_cov_m2 = Eigen::Matrix2d::Zero();
   size_t measurements = 0;
   double range_bias_m = 0;  // the GD module's range offset (0 when not modelled)
 };
