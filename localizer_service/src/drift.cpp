@@ -5,6 +5,7 @@
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -30,6 +31,10 @@ struct Obs {
   double g2;        // (ground / slant)^2: how a horizontal waypoint error projects on the slant
   double slant_m;   // less the NLoS bias expected
   size_t slow;      // the drone's constant GPS offset block
+  // The unknown blocks the slant depends on (the GD's position, the two knots around the stamp, the
+  // drone's offset: all enter as waypoint - them) and d r / d block = coef * u, u from residual().
+  std::array<size_t, 4> blocks() const { return {gd, knot, knot + 1, slow}; }
+  std::array<double, 4> coefs() const { return {-1.0, -(1 - a), -a, -1.0}; }
 };
 
 // A ground reference sample: reported - takeoff point = d(t) + c_ref + white.
@@ -172,8 +177,8 @@ class Problem {
       const double r = residual(o, v, &u);
       const double wi = wgt(r / w.sig[i]) / (w.sig[i] * w.sig[i]);
       // d r / d p = d r / d knot-sum = -u; the knots share it by (1 - a, a).
-      const size_t blocks[4] = {o.gd, o.knot, o.knot + 1, o.slow};
-      const double coef[4] = {-1.0, -(1 - o.a), -o.a, -1.0};
+      const auto blocks = o.blocks();
+      const auto coef = o.coefs();
       const Eigen::Matrix2d uu = u * u.transpose();
       for (int a = 0; a < 4; ++a) {
         g.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += wi * r * coef[a] * u;
@@ -243,8 +248,8 @@ class Problem {
       Eigen::Vector2d u;
       const double r = residual(o, v, &u);
       const double wi = wgt(r / w.sig[i]) / (w.sig[i] * w.sig[i]) * o.slant_m;
-      const size_t blocks[4] = {o.gd, o.knot, o.knot + 1, o.slow};
-      const double coef[4] = {-1.0, -(1 - o.a), -o.a, -1.0};
+      const auto blocks = o.blocks();
+      const auto coef = o.coefs();
       for (int a = 0; a < 4; ++a) out.segment<2>(static_cast<Eigen::Index>(2 * blocks[a])) += wi * coef[a] * u;
       if (bias_w > 0) out(bias0 + static_cast<Eigen::Index>(o.gd)) += wi;
     }

@@ -186,14 +186,14 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
   e.xy_m = gn.xy_m;
   // Rolling error: per-axis sigma of a 2-D Gaussian within gamma_d 95 % of the time.
   const double sigma_roll = params.gamma_d_m / std::sqrt(-2.0 * std::log(0.05));
-  e.cov_m2 = sigma2 * JtJ.inverse() + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix2d JtJ_inv = JtJ.inverse();
+  e.cov_m2 = sigma2 * JtJ_inv + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
   // Systematic range errors the fit cannot see in its residuals (a module's constant offset b, a
   // scale k common to every range): the estimate moves by (J^T J)^-1 J^T times the ranges' shift
   // (1 b, s k), so each prior's variance enters along that direction.
   if (params.range_bias_sigma_m > 0 || params.range_scale_sigma > 0) {
     Eigen::VectorXd slants(res.r.size());
     for (Eigen::Index i = 0; i < slants.size(); ++i) slants(i) = ms[static_cast<size_t>(i)]->slant_m;
-    const Eigen::Matrix2d JtJ_inv = JtJ.inverse();
     const Eigen::Vector2d vb = JtJ_inv * res.J.transpose() * Eigen::VectorXd::Ones(res.r.size());
     const Eigen::Vector2d vk = JtJ_inv * res.J.transpose() * slants;
     const double sb = params.range_bias_sigma_m, sk = params.range_scale_sigma;

@@ -64,6 +64,16 @@ struct DriftFlight {
     }
     return r;
   }
+  // Every measured slant of GD j becomes f(j, slant) (a systematic range error), ground distances
+  // recomputed.
+  template <class F>
+  void distort_slants(F f) {
+    for (size_t j = 0; j < gds.size(); ++j)
+      for (Measurement& m : measured[j]) {
+        m.slant_m = f(j, m.slant_m);
+        m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), gds[j].z());
+      }
+  }
   // The error of robust per GD, with (track) or without the drift correction.
   std::vector<Eigen::Vector2d> robust_errors(const DriftTrack* track) const {
     std::vector<Eigen::Vector2d> e;
@@ -281,11 +291,7 @@ TEST(Drift, ASlowGpsOffsetAndTrendArePinnedByTheReferencesAtBothEnds) {
 TEST(Drift, APerGdRangeOffsetIsEstimated) {
   DriftFlight f(3, 0, 0.03);
   const double offsets[] = {0.09, -0.08, 0.06, -0.05, 0.1, -0.1, 0.03, -0.02, 0.07, -0.06};
-  for (size_t j = 0; j < f.gds.size(); ++j)
-    for (Measurement& m : f.measured[j]) {
-      m.slant_m += offsets[j % 10];
-      m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
-    }
+  f.distort_slants([&](size_t j, double s) { return s + offsets[j % 10]; });
   const auto raw = f.robust_errors(nullptr);
   f.params.range_bias_sigma_m = 0.05;
   const GroundReference ref = f.reference_at_start(50);
@@ -306,11 +312,7 @@ TEST(Drift, APerGdRangeOffsetIsEstimated) {
 // range_scale_sigma along the direction it moves each estimate, so the regions hold.
 TEST(Drift, RobustsRegionCarriesARangeScale) {
   DriftFlight f(4, 0, 0.03);
-  for (size_t j = 0; j < f.gds.size(); ++j)
-    for (Measurement& m : f.measured[j]) {
-      m.slant_m *= 1.004;
-      m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
-    }
+  f.distort_slants([](size_t, double s) { return s * 1.004; });
   // GDs localized, and how many of them hold their error in their 95 % region.
   auto inside = [&](double scale_sigma) {
     std::pair<int, int> n{0, 0};
@@ -339,11 +341,7 @@ TEST(Drift, RobustsRegionCarriesARangeScale) {
 // the joint common uncertainty carries that motion (range_scale_sigma), so robust's regions hold.
 TEST(Drift, TheJointRegionCarriesARangeScale) {
   DriftFlight f(4, 0, 0.03);
-  for (size_t j = 0; j < f.gds.size(); ++j)
-    for (Measurement& m : f.measured[j]) {
-      m.slant_m *= 1.006;
-      m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), f.gds[j].z());
-    }
+  f.distort_slants([](size_t, double s) { return s * 1.006; });
   GroundReference refs[2] = {f.reference_at_start(50), f.reference_at_start(50)};
   refs[1].phase = "after landing";
   for (auto& [t, xy] : refs[1].samples) t += f.measured.front().back().stamp_ns + 60 * kStepNs;
