@@ -29,14 +29,19 @@
 #include "uavloc/dashboard/snapshot.hpp"
 #include "uavloc/dashboard/svg.hpp"
 #include "uavloc/dashboard/table.hpp"
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
 
 namespace db = uavloc::dashboard;
 namespace dds = uavloc::dds;
+using uavloc::Backlog;
 using uavloc::CommonOptions;
+using uavloc::configured_run_id;
+using uavloc::RunScope;
 using uavloc::Service;
+using uavloc::WriterCheck;
 using uavloc::ShutdownSignal;
 
 constexpr const char* kKind = "dashboard";
@@ -190,6 +195,13 @@ class Dashboard {
         poses_rc_(poses_.reader.handle()),
         ranges_rc_(ranges_.reader.handle()),
         health_rc_(health_.reader.handle()),
+        truth_check_(truth_.reader.handle(), "GroundTruth", svc_.health()),
+        missions_check_(missions_.reader.handle(), "MissionState", svc_.health()),
+        estimates_check_(estimates_.reader.handle(), "PositionEstimate", svc_.health()),
+        poses_check_(poses_.reader.handle(), "DronePose", svc_.health()),
+        ranges_check_(ranges_.reader.handle(), "RangeSample", svc_.health()),
+        health_check_(health_.reader.handle(), "ServiceHealth", svc_.health()),
+        run_(svc_.health(), cfg.mission().mission_id(), configured_run_id(common)),
         truth_in_(svc_.health().counter("truth_in")),
         missions_in_(svc_.health().counter("missions_in")),
         estimates_in_(svc_.health().counter("estimates_in")),
@@ -296,45 +308,80 @@ class Dashboard {
     return model_.snapshot(uavloc::SystemClock::instance().now_ns());
   }
 
+  // A sample of this run from an allowed writer reaches `apply`; one that comes before the run is
+  // known waits in `early` (admission.hpp).
+  template <class T, class F>
+  void admit(const dds::Sample<T>& s, WriterCheck& check, Backlog<T>& early, F&& apply) {
+    if (!s.info.valid_data || !check.allowed(s.info)) return;
+    if (!run_.known()) {
+      early.push(s.data);
+    } else if (run_.accept(s.data.run_id, dds::TopicTraits<T>::name())) {
+      apply(s.data);
+    }
+  }
+  template <class T, class F>
+  void replay_early(Backlog<T>& early, F&& apply) {
+    early.drain([&](const T& d) {
+      if (run_.accept(d.run_id, dds::TopicTraits<T>::name())) apply(d);
+    });
+  }
+
+  void apply_truth(const uavloc_GroundTruth& d) {
+    ++truth_in_;
+    model_.set_truth(d.gd_id, d.x_m, d.y_m, d.z_m);
+  }
+  void apply_estimate(const uavloc_PositionEstimate& d) {
+    ++estimates_in_;
+    model_.set_estimate(d.gd_id, d.algorithm, to_view(d));
+  }
+  void apply_pose(const uavloc_DronePose& d) {
+    ++poses_in_;
+    model_.set_drone(to_view(d));
+  }
+  // RangeSample is deep and transient-local like DronePose: a late start gets the whole mission's
+  // backlog, drained here; only the newest stamp per GD is kept (the "last range" column).
+  void apply_range(const uavloc_RangeSample& d) {
+    ++ranges_in_;
+    model_.set_range(d.gd_id, d.stamp_ns);
+  }
+
   void take_truth() {
     truth_.reader.take([&](const dds::Sample<uavloc_GroundTruth>& s) {
-      if (!s.info.valid_data) return;
-      ++truth_in_;
-      model_.set_truth(s.data.gd_id, s.data.x_m, s.data.y_m, s.data.z_m);
+      admit(s, truth_check_, early_truth_, [&](const auto& d) { apply_truth(d); });
     }, truth_rc_.handle());
   }
 
   void take_missions() {
     missions_.reader.take([&](const dds::Sample<uavloc_MissionState>& s) {
-      if (!s.info.valid_data) return;
+      if (!s.info.valid_data || !missions_check_.allowed(s.info)) return;
+      const bool was_known = run_.known();
+      if (!run_.accept_mission(s.data)) return;
       ++missions_in_;
       model_.set_mission(to_view(s.data));
+      if (!was_known) {
+        replay_early(early_truth_, [&](const auto& d) { apply_truth(d); });
+        replay_early(early_estimates_, [&](const auto& d) { apply_estimate(d); });
+        replay_early(early_poses_, [&](const auto& d) { apply_pose(d); });
+        replay_early(early_ranges_, [&](const auto& d) { apply_range(d); });
+      }
     }, missions_rc_.handle());
   }
 
   void take_estimates() {
     estimates_.reader.take([&](const dds::Sample<uavloc_PositionEstimate>& s) {
-      if (!s.info.valid_data) return;
-      ++estimates_in_;
-      model_.set_estimate(s.data.gd_id, s.data.algorithm, to_view(s.data));
+      admit(s, estimates_check_, early_estimates_, [&](const auto& d) { apply_estimate(d); });
     }, estimates_rc_.handle());
   }
 
   void take_poses() {
     poses_.reader.take([&](const dds::Sample<uavloc_DronePose>& s) {
-      if (!s.info.valid_data) return;
-      ++poses_in_;
-      model_.set_drone(to_view(s.data));
+      admit(s, poses_check_, early_poses_, [&](const auto& d) { apply_pose(d); });
     }, poses_rc_.handle());
   }
 
-  // RangeSample is deep and transient-local like DronePose: a late start gets the whole mission's
-  // backlog, drained here; only the newest stamp per GD is kept (the "last range" column).
   void take_ranges() {
     ranges_.reader.take([&](const dds::Sample<uavloc_RangeSample>& s) {
-      if (!s.info.valid_data) return;
-      ++ranges_in_;
-      model_.set_range(s.data.gd_id, s.data.stamp_ns);
+      admit(s, ranges_check_, early_ranges_, [&](const auto& d) { apply_range(d); });
     }, ranges_rc_.handle());
   }
 
@@ -350,6 +397,7 @@ class Dashboard {
         if (it != service_by_instance_.end()) model_.set_service_alive(it->second, alive);
         return;
       }
+      if (!health_check_.allowed(s.info)) return;
       ++health_in_;
       if (svc_.id() == s.data.service_id) return;  // not our own health
       service_by_instance_[s.info.instance_handle] = s.data.service_id;
@@ -369,6 +417,12 @@ class Dashboard {
   dds::Subscription<uavloc_RangeSample> ranges_;
   dds::Subscription<uavloc_ServiceHealth> health_;
   dds::ReadCondition truth_rc_, missions_rc_, estimates_rc_, poses_rc_, ranges_rc_, health_rc_;
+  WriterCheck truth_check_, missions_check_, estimates_check_, poses_check_, ranges_check_, health_check_;
+  RunScope run_;
+  Backlog<uavloc_GroundTruth> early_truth_;
+  Backlog<uavloc_PositionEstimate> early_estimates_;
+  Backlog<uavloc_DronePose> early_poses_;
+  Backlog<uavloc_RangeSample> early_ranges_;
   std::atomic<uint64_t>& truth_in_;
   std::atomic<uint64_t>& missions_in_;
   std::atomic<uint64_t>& estimates_in_;

@@ -16,13 +16,15 @@
 #                                    default: the config's drone.uwb_mode, auto; tlv polls at 20 Hz x speed)
 #                    [--csv FILE] [--svg FILE]   (the dashboard's CSV export and map picture, at the end)
 #                    [--record FILE]   (uavloc-recorder writes every topic to FILE (.uavlog); stopped last)
+#                    [--secure KEYS]   (DDS Security: every process authenticates with its kind's identity
+#                                    from KEYS/bus, made there by deploy/security/uavloc-certs if missing)
 set -euo pipefail
 
 DRONES=1
 UWB_MODE=""
 BIN="" SEED=1 H="" SPEED=4 REPORT="" TIMEOUT=300 DOMAIN=0 PORT=14550 CONFIG="" WORKDIR="" LEVEL=info
-usage() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
-DASH_CSV="" DASH_SVG="" RECORD=""
+usage() { sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+DASH_CSV="" DASH_SVG="" RECORD="" SECURE=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --bin) BIN="$2"; shift 2 ;;
@@ -41,6 +43,7 @@ while [ $# -gt 0 ]; do
     --drones) DRONES="$2"; shift 2 ;;
     --uwb-mode) UWB_MODE="$2"; shift 2 ;;
     --record) RECORD="$2"; shift 2 ;;
+    --secure) SECURE="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "pipeline.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -51,6 +54,12 @@ done
 [[ "$SEED" =~ ^[0-9]+$ ]] || { echo "pipeline.sh: --seed must be a non-negative integer" >&2; exit 2; }
 [ -z "$H" ] || [[ "$H" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "pipeline.sh: --h must be a positive number of metres" >&2; exit 2; }
 [ -n "${CYCLONEDDS_URI:-}" ] || export CYCLONEDDS_URI="file://$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/dds/loopback.xml"
+
+if [ -n "$SECURE" ]; then
+  [ -f "$SECURE/bus/governance.p7s" ] || "$(dirname "${BASH_SOURCE[0]}")/security/uavloc-certs" "$SECURE" >/dev/null
+  export UAVLOC_SECURITY_DIR="$(cd "$SECURE/bus" && pwd)"
+  echo "pipeline.sh: DDS Security from $UAVLOC_SECURITY_DIR" >&2
+fi
 
 WORKDIR="${WORKDIR:-$(mktemp -d /tmp/uavloc-run.XXXXXX)}"
 mkdir -p "$WORKDIR"

@@ -16,6 +16,7 @@
 #include "uavloc/mavlink/pose_tracker.hpp"
 #include "uavloc/mavlink/transport.hpp"
 #include "uavloc/mavlink/url.hpp"
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -48,7 +49,13 @@ class Gateway {
                  mav::PoseTracker::Params{
                      static_cast<uint8_t>(o.sysid >= 0 ? o.sysid : static_cast<int>(drone.sysid())),
                      static_cast<int64_t>(heartbeat_timeout_s_ * 1e9), home_from_autopilot_}),
-        poses_(svc.participant()) {
+        run_(svc.participant(), svc.health(), svc.config().mission().mission_id(), configured_run_id(o.common)),
+        poses_(svc.participant(), run_) {
+    svc.on_readable(run_.condition(), [this] {
+      run_.poll();
+      poses_.flush();
+    });
+    svc.every(std::chrono::milliseconds(200), [this] { poses_.flush(); });
     if (!(heartbeat_timeout_s_ > 0)) {
       throw std::invalid_argument("drone.heartbeat_timeout_s must be > 0 (got " +
                                   std::to_string(heartbeat_timeout_s_) + ")");
@@ -184,7 +191,7 @@ class Gateway {
     s.usable = p.usable;
     s.armed = p.armed;
     s.seq = static_cast<uint32_t>(published_);
-    poses_.writer.write(s);
+    poses_.write(s);
     ++published_;
     last_ = p;
   }
@@ -235,7 +242,8 @@ class Gateway {
   int64_t last_position_ns_ = 0;
   mav::FrameDecoder decoder_;
   mav::PoseTracker tracker_;
-  dds::Publication<uavloc_DronePose> poses_;
+  RunFollower run_;                     // the mission run stamped on every pose
+  RunStampedWriter<uavloc_DronePose> poses_;
   uint64_t published_ = 0;
   std::optional<mav::Pose> last_;
   bool home_checked_ = false;

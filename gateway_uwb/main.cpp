@@ -12,6 +12,7 @@
 #include <map>
 #include <thread>
 
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 #include "uavloc/uwb/device_link.hpp"
 #include "uavloc/uwb/range_mapper.hpp"
@@ -52,8 +53,10 @@ const config::Drone& pick_drone(const config::StationConfig& cfg, const std::str
 // Publishes mapped ranges; called on the device thread.
 class RangePublisher {
  public:
-  RangePublisher(Service& svc, std::string drone_id, uwb::RangeMapper& mapper)
-      : drone_id_(std::move(drone_id)), mapper_(mapper), pub_(svc.participant()) {}
+  RangePublisher(Service& svc, std::string drone_id, uwb::RangeMapper& mapper, const RunFollower& run)
+      : drone_id_(std::move(drone_id)), mapper_(mapper), pub_(svc.participant(), run) {}
+
+  void flush() { pub_.flush(); }
 
   void on_epoch(const uwb::Epoch& epoch, int64_t arrival_ns) {
     for (const auto& m : mapper_.map(epoch, arrival_ns)) {
@@ -66,14 +69,14 @@ class RangePublisher {
       s.seq = m.seq;
       s.uwb_address = m.uwb_address;
       dds::copy_str(s.source, m.source);
-      pub_.writer.write(s);
+      pub_.write(s);
     }
   }
 
  private:
   std::string drone_id_;
   uwb::RangeMapper& mapper_;
-  dds::Publication<uavloc_RangeSample> pub_;
+  RunStampedWriter<uavloc_RangeSample> pub_;  // stamped with the mission run
 };
 
 void mirror(Health& h, uwb::Mode mode, const uwb::StreamStats& stats, const uwb::RangeMapper& mapper,
@@ -140,7 +143,13 @@ int run(const Options& o, ShutdownSignal& shutdown) {
 
   Service svc(kKind, o.common, cfg, shutdown);
   uwb::RangeMapper mapper(gds, latency_ns, allow_unknown);
-  RangePublisher publisher(svc, drone_id, mapper);
+  RunFollower run(svc.participant(), svc.health(), cfg.mission().mission_id(), configured_run_id(o.common));
+  RangePublisher publisher(svc, drone_id, mapper, run);
+  svc.on_readable(run.condition(), [&] {
+    run.poll();
+    publisher.flush();
+  });
+  svc.every(std::chrono::milliseconds(200), [&] { publisher.flush(); });
   uwb::StreamStats stats;
   uwb::DeviceLink link(lo, SystemClock::instance(), stats,
                        [&](const uwb::Epoch& e, int64_t arrival_ns) { publisher.on_epoch(e, arrival_ns); });

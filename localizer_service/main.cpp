@@ -3,6 +3,9 @@
 // Subscribes DronePose, RangeSample and MissionState (never GroundTruth), publishes one
 // PositionEstimate per (GD, algorithm). The readers inherit the topics' deep transient-local
 // history, so a localizer started late receives the whole flight and reaches the same estimates.
+// It works for one mission run (the first authorised MissionState of the config's mission, or
+// --run-id): samples of other runs and of writers the access table does not allow are refused,
+// counted and logged once (admission.hpp); samples that come before the run is known wait for it.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -18,6 +21,7 @@
 #include "uavloc/localization/localizer.hpp"
 #include "uavloc/localizer_config/params.hpp"
 #include "uavloc/localization/shard.hpp"
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -118,6 +122,12 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   const dds::ReadCondition pose_rc(poses.reader.handle());
   const dds::ReadCondition range_rc(ranges.reader.handle());
   const dds::ReadCondition mission_rc(missions.reader.handle());
+  uavloc::WriterCheck pose_check(poses.reader.handle(), "DronePose", svc.health());
+  uavloc::WriterCheck range_check(ranges.reader.handle(), "RangeSample", svc.health());
+  uavloc::WriterCheck mission_check(missions.reader.handle(), "MissionState", svc.health());
+  uavloc::RunScope run(svc.health(), cfg.mission().mission_id(), uavloc::configured_run_id(common));
+  uavloc::Backlog<uavloc_DronePose> early_poses;
+  uavloc::Backlog<uavloc_RangeSample> early_ranges;
 
   auto& health = svc.health();
   auto& c_poses = health.counter("poses");
@@ -154,8 +164,12 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
         "rejected_" + std::string(loc::to_string(static_cast<loc::RejectReason>(i)))));
 
   auto publish = [&] {
+    // Nothing is published before the run is known: every estimate carries its run.
+    if (!run.known()) return;
     for (const auto& u : localizer.poll()) {
-      estimates.writer.write(to_dds(u));
+      auto e = to_dds(u);
+      e.run_id = run.id();
+      estimates.writer.write(e);
       ++c_published;
       if (u.status == loc::Status::kFinal) {
         const auto& e = std::get<loc::Estimate>(u.result);
@@ -222,10 +236,20 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
     for (size_t i = 0; i < loc::kRejectReasonCount; ++i) *c_rejected[i] = st.rejected[i];
   };
 
+  auto add_pose = [&](const uavloc_DronePose& p) {
+    if (run.accept(p.run_id, "DronePose")) localizer.add_pose(p.drone_id, to_pose(p));
+  };
+  auto add_range = [&](const uavloc_RangeSample& r) {
+    if (!run.accept(r.run_id, "RangeSample")) return;
+    if (!shard->owns(r.gd_id)) ++other_shard;  // used for the drift, not published
+    localizer.add_range(to_range(r));
+  };
   svc.on_readable(pose_rc.handle(), [&] {
     poses.reader.take(
         [&](const dds::Sample<uavloc_DronePose>& s) {
-          if (s.info.valid_data) localizer.add_pose(s.data.drone_id, to_pose(s.data));
+          if (!s.info.valid_data || !pose_check.allowed(s.info)) return;
+          if (run.known()) add_pose(s.data);
+          else early_poses.push(s.data);
         },
         pose_rc.handle());
     publish();
@@ -233,24 +257,23 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   svc.on_readable(range_rc.handle(), [&] {
     ranges.reader.take(
         [&](const dds::Sample<uavloc_RangeSample>& s) {
-          if (!s.info.valid_data) return;
-          if (!shard->owns(s.data.gd_id)) ++other_shard;  // used for the drift, not published
-          localizer.add_range(to_range(s.data));
+          if (!s.info.valid_data || !range_check.allowed(s.info)) return;
+          if (run.known()) add_range(s.data);
+          else early_ranges.push(s.data);
         },
         range_rc.handle());
     publish();
   });
-  bool warned_mission = false;
   svc.on_readable(mission_rc.handle(), [&] {
     missions.reader.take(
         [&](const dds::Sample<uavloc_MissionState>& s) {
-          if (!s.info.valid_data) return;
-          if (cfg.mission().mission_id() != s.data.mission_id) {
-            if (!warned_mission)
-              spdlog::warn("ignoring MissionState of mission '{}' (the config's is '{}')",
-                           s.data.mission_id, cfg.mission().mission_id());
-            warned_mission = true;
-            return;
+          if (!s.info.valid_data || !mission_check.allowed(s.info)) return;
+          if (!run.accept_mission(s.data)) return;
+          if (early_poses.size() + early_ranges.size() > 0) {
+            spdlog::info("run {} known: {} poses and {} ranges that came first", uavloc::format_run_id(run.id()),
+                         early_poses.size(), early_ranges.size());
+            early_poses.drain(add_pose);
+            early_ranges.drain(add_range);
           }
           // The flown mission's accuracies (its altitude may differ from the config's).
           localizer.set_rolling_accuracy(s.data.gamma_d_m);

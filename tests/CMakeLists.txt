@@ -43,4 +43,5 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/CMakeLists.txt)
   add_subdirectory(multiprocess)
 endif()
 
+add_subdirectory(security)
 add_subdirectory(containers)

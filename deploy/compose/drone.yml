@@ -4,6 +4,7 @@
 #
 #   UAVLOC_UWB_DEVICE=/dev/serial/by-id/usb-SEGGER_J-Link_000760000000-if00 \
 #   UAVLOC_MAVLINK_URL=serial:///dev/ttyAMA0:921600 \
+#   UAVLOC_KEYS=$PWD/keys \        # deploy/uavloc certs, at the station; copy bus/ without ca/ here
 #   UAVLOC_DDS_NET=192.168.10.0 UAVLOC_STATION_HOST=192.168.10.2 \
 #   docker-compose -f deploy/compose/drone.yml up -d
 #
@@ -21,6 +22,8 @@ x-env: &env
   UAVLOC_STATION_HOST: ${UAVLOC_STATION_HOST:?set UAVLOC_STATION_HOST to the station laptop address}
   # Set (non-empty) when a site config is mounted: the commands then pass --config.
   UAVLOC_CONFIG: ${UAVLOC_CONFIG:-}
+  # DDS Security, always (docs/security.md): the kind's identity from the keys mounted below.
+  UAVLOC_SECURITY_DIR: /etc/uavloc/security
 
 x-service: &service
   image: uavloc:latest
@@ -44,6 +47,13 @@ services:
       test: ["CMD", "uavloc-health", "--kind", "gateway-mavlink", "--allow-degraded"]
       interval: 10s
       timeout: 8s
+    volumes:
+      - ${UAVLOC_CONFIG:-/dev/null}:/etc/uavloc/site.pbtxt:ro
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/gateway-mavlink:/etc/uavloc/security/gateway-mavlink:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
 
   gateway-uwb:
     <<: *service
@@ -55,3 +65,11 @@ services:
       test: ["CMD", "uavloc-health", "--kind", "gateway-uwb", "--allow-degraded"]
       interval: 10s
       timeout: 8s
+    volumes:
+      - ${UAVLOC_CONFIG:-/dev/null}:/etc/uavloc/site.pbtxt:ro
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/gateway-uwb:/etc/uavloc/security/gateway-uwb:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
+

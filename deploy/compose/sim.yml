@@ -10,6 +10,10 @@
 #   UAVLOC_OUT=/tmp/out docker-compose -f deploy/compose/sim.yml up
 # writes the final report to $UAVLOC_OUT/report.json (default ./out next to this file) and the
 # recording of every topic to $UAVLOC_OUT/uavloc-<UTC start>.uavlog (uavloc-replay --info FILE).
+#
+# Secured: every service authenticates with its kind's DDS Security identity, each container holding
+# only its own key (and the health check's), read-only; make them once with
+#   deploy/uavloc certs /path/keys     then    UAVLOC_KEYS=/path/keys docker-compose -f ... up
 version: "2.4"
 
 x-dds: &dds
@@ -19,6 +23,7 @@ x-dds: &dds
     address="172.30.77.21"/><Peer address="172.30.77.22"/><Peer address="172.30.77.23"/><Peer
     address="172.30.77.24"/></Peers></Discovery>
   UAVLOC_DDS_NET: 172.30.77.0
+  UAVLOC_SECURITY_DIR: /etc/uavloc/security
 
 x-service: &service
   image: uavloc:latest
@@ -54,6 +59,12 @@ services:
       <<: *dds
       UAVLOC_SEED: ${UAVLOC_SEED:-1}
       UAVLOC_SPEED: ${UAVLOC_SPEED:-4}
+    volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/field-sim:/etc/uavloc/security/field-sim:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
     networks:
       drone: {}
       radio: {ipv4_address: 172.30.77.10}
@@ -66,6 +77,12 @@ services:
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "gateway-mavlink", "--allow-degraded"]
+    volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/gateway-mavlink:/etc/uavloc/security/gateway-mavlink:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
     networks:
       drone: {}
       radio: {ipv4_address: 172.30.77.11}
@@ -90,6 +107,12 @@ services:
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "gateway-uwb", "--allow-degraded"]
+    volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/gateway-uwb:/etc/uavloc/security/gateway-uwb:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
     networks:
       drone: {}
       radio: {ipv4_address: 172.30.77.12}
@@ -102,6 +125,12 @@ services:
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "survey"]
+    volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/survey:/etc/uavloc/security/survey:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
     networks:
       station: {}
       radio: {ipv4_address: 172.30.77.20}
@@ -117,6 +146,12 @@ services:
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
+    volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/localizer:/etc/uavloc/security/localizer:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
     networks:
       station: {}
       radio: {ipv4_address: 172.30.77.21}
@@ -129,6 +164,12 @@ services:
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "uavloc-health", "--kind", "localizer"]
+    volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/localizer:/etc/uavloc/security/localizer:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
     networks:
       station: {}
       radio: {ipv4_address: 172.30.77.22}
@@ -139,6 +180,11 @@ services:
     restart: "no"
     command: ["uavloc-dashboard", "--until-complete", "--timeout", "900", "--json", "/out/report.json"]
     volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/dashboard:/etc/uavloc/security/dashboard:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
       - ${UAVLOC_OUT:-./out}:/out
     depends_on:
       survey: {condition: service_healthy}
@@ -152,6 +198,8 @@ services:
   # name, in its working directory). A restart after a crash starts a new file, so the crashed one
   # is kept (readable up to its last flushed record); the restarted recorder gets the whole flight
   # again from the gateways' transient-local history. SIGTERM (docker stop) closes the file cleanly.
+  # It also holds the dashboard's identity: the container tests take snapshots with
+  # `uavloc-dashboard --once` in it (both kinds only read).
   recorder:
     <<: *service
     hostname: recorder
@@ -159,6 +207,12 @@ services:
     working_dir: /out
     command: ["uavloc-recorder"]
     volumes:
+      - ${UAVLOC_KEYS:?set UAVLOC_KEYS to the key directory made by deploy/uavloc certs}/bus/identity_ca.pem:/etc/uavloc/security/identity_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/permissions_ca.pem:/etc/uavloc/security/permissions_ca.pem:ro
+      - ${UAVLOC_KEYS}/bus/governance.p7s:/etc/uavloc/security/governance.p7s:ro
+      - ${UAVLOC_KEYS}/bus/recorder:/etc/uavloc/security/recorder:ro
+      - ${UAVLOC_KEYS}/bus/dashboard:/etc/uavloc/security/dashboard:ro
+      - ${UAVLOC_KEYS}/bus/health:/etc/uavloc/security/health:ro
       - ${UAVLOC_OUT:-./out}:/out
     healthcheck:
       <<: *healthcheck

@@ -38,6 +38,7 @@
 #include "uavloc/sim/sim_config.hpp"
 #include "uavloc/sim/static_experiment.hpp"
 #include "uwb_tag.hpp"
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -158,7 +159,8 @@ class FieldSim {
              sim::parse_tag_interface(o.uwb_mode).value_or(sim::TagInterface::kAuto)),
         ap_(static_cast<uint8_t>(o.drone_index + 1)),
         svc_("field-sim", o.common, cfg, shutdown),
-        truth_(svc_.participant()) {
+        run_(svc_.participant(), svc_.health(), cfg.mission().mission_id(), configured_run_id(o.common)),
+        truth_(svc_.participant(), run_) {
     // One timebase for time_boot_ms (boot_, set after svc_ was built) and TIMESYNC's tc1: the
     // autopilot's own boot stamp predates the DDS participant by its creation time (~10 ms),
     // which shifted every pose stamp mapped through TIMESYNC by as much.
@@ -330,7 +332,8 @@ class FieldSim {
     t.rolling_y_m = e.error.y();
     t.altitude_err_m = e.error.z();
     t.seq = truth_seq_++;
-    truth_.writer.write(t);
+    run_.poll();  // the flight loop is this thread's: follow the mission run here
+    truth_.write(t);
   }
 
   // due: the event's flight time on the wall clock (it may be sent later when the host is busy;
@@ -431,7 +434,8 @@ class FieldSim {
   net::UdpSocket sock_;
   sim::SimAutopilot ap_;
   Service svc_;  // participant and ServiceHealth; the loop here is the flight, not svc_.run()
-  dds::Publication<uavloc_DroneTruth> truth_;
+  RunFollower run_;                            // the mission run stamped on DroneTruth
+  RunStampedWriter<uavloc_DroneTruth> truth_;
   uint32_t truth_seq_ = 0;
   bool mavlink_silent_ = false;
   Eigen::Vector3d last_error_ = Eigen::Vector3d::Zero();  // the last pose's position error

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -52,8 +53,10 @@ int main(int argc, char** argv) {
   setup_logging(common.log_level == "info" ? "warn" : common.log_level, "health");
   return run_main("health", [&] {
     const auto cfg = config::load(common.config_path);
-    const dds::Participant p(common.domain >= 0 ? common.domain : static_cast<int>(cfg.dds().domain_id()));
+    const dds::Participant p = open_participant("health", "health@" + host + ":" + std::to_string(getpid()), common, cfg);
     dds::Subscription<uavloc_ServiceHealth> sub(p);
+    Health unused;
+    WriterCheck check(sub.reader.handle(), "ServiceHealth", unused);
     const std::string prefix = kind + "@" + host + ":";
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     dds::WaitSet ws(p);
@@ -65,6 +68,10 @@ int main(int argc, char** argv) {
       bool ok = false;
       sub.reader.take([&](const dds::Sample<uavloc_ServiceHealth>& s) {
         if (!s.info.valid_data || s.info.instance_state != DDS_IST_ALIVE) return;
+        // Only a writer whose declared identity is that kind speaks for it.
+        if (!check.allowed(s.info)) return;
+        const auto who = check.identity(s.info.publication_handle);
+        if (!who || who->kind != s.data.kind) return;
         const std::string id = s.data.service_id;
         if (std::string(s.data.kind) != kind || (!any_host && id.rfind(prefix, 0) != 0)) return;
         seen = id + " " + state_name(s.data.state);

@@ -9,6 +9,8 @@
 // (0.5 s), so a SIGKILL loses at most that much; SIGTERM/SIGINT take what has arrived, then close
 // (fsync). With --stop-after-done S the recorder stops by itself S seconds after MissionState says
 // DONE, leaving the localizer time to publish its finals (localizer.final_grace_s, 1 s).
+// Only samples of writers the access table allows are recorded (admission.hpp); every run's are,
+// with their run ids, so a replay's consumers see what the live ones saw.
 #include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -23,6 +25,7 @@
 
 #include "uavloc/recording/format.hpp"
 #include "uavloc/recording/samples.hpp"
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -57,6 +60,7 @@ class TopicRecorder final : public Channel {
       : topic_(dds::make_topic<T>(svc.participant())),
         reader_(svc.participant(), topic_, &reader_qos()),
         rc_(reader_.handle()),
+        check_(reader_.handle(), dds::TopicTraits<T>::name(), svc.health()),
         writer_(writer),
         count_(svc.health().counter(std::string("records_") + dds::TopicTraits<T>::name())),
         total_(total),
@@ -66,6 +70,7 @@ class TopicRecorder final : public Channel {
     return reader_.take(
         [&](const dds::Sample<T>& s) {
           if (!s.info.valid_data) return;  // instance state changes only (a writer went away)
+          if (!check_.allowed(s.info)) return;  // a writer the access table does not allow
           record_.Clear();
           record_.set_topic(dds::TopicTraits<T>::name());
           record_.set_receive_ns(SystemClock::instance().now_ns());
@@ -96,6 +101,7 @@ class TopicRecorder final : public Channel {
   dds::Topic<T> topic_;
   dds::Reader<T> reader_;
   dds::ReadCondition rc_;
+  WriterCheck check_;
   rec::Writer& writer_;
   std::atomic<uint64_t>& count_;
   std::atomic<uint64_t>& total_;

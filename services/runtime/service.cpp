@@ -1,12 +1,16 @@
 #include "uavloc/runtime/service.hpp"
 
 #include <CLI/CLI.hpp>
+#include <dlfcn.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
+
+#include "uavloc/runtime/access.hpp"
 
 namespace uavloc {
 
@@ -21,6 +25,86 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->check(CLI::Range(0, 232));
   app.add_option("--service-id", o.service_id,
                  "Id in ServiceHealth (default: <kind>@<host>:<pid>)");
+  app.add_option("--run-id", o.run_id,
+                 "Mission run id, 16 hex digits: the survey publishes it in MissionState (default: "
+                 "$UAVLOC_RUN_ID, else a fresh one); the others admit (and stamp) only this run "
+                 "(default: the run the mission's MissionState names)");
+  app.add_option("--security", o.security_dir,
+                 "DDS Security directory made by `deploy/uavloc certs`: authenticate with this "
+                 "kind's identity, encrypted, only the access table's topics (default: "
+                 "$UAVLOC_SECURITY_DIR, else the config's dds.security_dir, else unsecured)");
+}
+
+std::string security_dir(const CommonOptions& o, const config::StationConfig& cfg) {
+  if (!o.security_dir.empty()) return o.security_dir;
+  if (const char* env = std::getenv("UAVLOC_SECURITY_DIR"); env && *env) return env;
+  return cfg.dds().security_dir();
+}
+
+namespace {
+
+// Debian ships the DDS Security plugins in a subdirectory of libddsc's (libddsc0debian/); other
+// builds beside it. Found from where libddsc was loaded, so no path is hard-coded.
+std::string security_plugin(const std::string& name) {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) && info.dli_fname) {
+    const auto dir = std::filesystem::path(info.dli_fname).parent_path();
+    for (const auto& cand : {dir / "libddsc0debian" / ("lib" + name + ".so"), dir / ("lib" + name + ".so")})
+      if (std::filesystem::exists(cand)) return cand.string();
+  }
+  return name;  // let the loader search
+}
+
+}  // namespace
+
+dds::Participant open_participant(const std::string& kind, const std::string& service_id,
+                                  const CommonOptions& o, const config::StationConfig& cfg) {
+  const dds_domainid_t domain = o.domain >= 0 ? static_cast<dds_domainid_t>(o.domain)
+                                              : static_cast<dds_domainid_t>(cfg.dds().domain_id());
+  return open_participant(kind, service_id, domain, security_dir(o, cfg));
+}
+
+dds::Participant open_participant(const std::string& kind, const std::string& service_id, dds_domainid_t domain,
+                                  const std::string& dir) {
+  dds::Qos q;
+  const std::string ud = access::encode({kind, service_id});
+  dds_qset_userdata(q.get(), ud.data(), ud.size());
+  if (!dir.empty()) {
+    namespace fs = std::filesystem;
+    const fs::path root(dir), mine = fs::path(dir) / kind;
+    const fs::path files[] = {root / "identity_ca.pem", root / "permissions_ca.pem", root / "governance.p7s",
+                              mine / "identity.pem", mine / "identity_key.pem", mine / "permissions.p7s"};
+    for (const auto& f : files)
+      if (!fs::exists(f))
+        throw std::runtime_error("DDS Security: " + f.string() + " missing (no identity for kind '" + kind +
+                                 "' in " + dir + "? make it with `deploy/uavloc certs " + dir + "`)");
+    auto uri = [](const fs::path& p) { return "file:" + fs::absolute(p).string(); };
+    const std::pair<const char*, std::string> props[] = {
+        {"dds.sec.auth.library.path", security_plugin("dds_security_auth")},
+        {"dds.sec.auth.library.init", "init_authentication"},
+        {"dds.sec.auth.library.finalize", "finalize_authentication"},
+        {"dds.sec.crypto.library.path", security_plugin("dds_security_crypto")},
+        {"dds.sec.crypto.library.init", "init_crypto"},
+        {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+        {"dds.sec.access.library.path", security_plugin("dds_security_ac")},
+        {"dds.sec.access.library.init", "init_access_control"},
+        {"dds.sec.access.library.finalize", "finalize_access_control"},
+        {"dds.sec.auth.identity_ca", uri(files[0])},
+        {"dds.sec.access.permissions_ca", uri(files[1])},
+        {"dds.sec.access.governance", uri(files[2])},
+        {"dds.sec.auth.identity_certificate", uri(files[3])},
+        {"dds.sec.auth.private_key", uri(files[4])},
+        {"dds.sec.access.permissions", uri(files[5])},
+    };
+    for (const auto& [k, v] : props) dds_qset_prop(q.get(), k, v.c_str());
+  }
+  try {
+    return dds::Participant(domain, q);
+  } catch (const dds::DdsError& e) {
+    if (dir.empty()) throw;
+    throw std::runtime_error(std::string(e.what()) + " with DDS Security from " + dir +
+                             " (certificate expired or not from this station's CA? see docs/security.md)");
+  }
 }
 
 void setup_logging(const std::string& level, const std::string& kind) {
@@ -177,14 +261,16 @@ Service::Service(std::string kind, const CommonOptions& common, const config::St
       id_(common.service_id.empty() ? default_id(kind_) : common.service_id),
       cfg_(cfg),
       shutdown_(shutdown),
-      participant_(domain_of(common, cfg)),
+      participant_(open_participant(kind_, id_, common, cfg)),
       health_pub_(participant_),
       guard_(participant_),
       waitset_(participant_) {
   waitset_.attach(guard_.handle(), 0);
   shutdown_token_ = shutdown_.on_shutdown([this] { guard_.trigger(); });
-  spdlog::info("{} on DDS domain {} (CYCLONEDDS_URI={})", id_, domain_of(common, cfg),
-               std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "<unset>");
+  const std::string sec = security_dir(common, cfg);
+  spdlog::info("{} on DDS domain {} (CYCLONEDDS_URI={}), {}", id_, domain_of(common, cfg),
+               std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "<unset>",
+               sec.empty() ? std::string("unsecured") : "DDS Security from " + sec);
 }
 
 Service::~Service() {

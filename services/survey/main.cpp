@@ -4,11 +4,15 @@
 // drone that took off is armed, DONE once every drone that flew has disarmed (ArduPilot disarms
 // after landing). Its DronePose reader inherits the stream's deep transient-local history, so a
 // survey (re)started late replays the flight and reaches the same phase.
+// Each start is a new run of the mission (MissionState.run_id, fresh unless --run-id or
+// UAVLOC_RUN_ID fixes it: set it to restart a survey within the same run); poses are admitted only
+// from the gateway-mavlink (or replay) writers of this run (admission.hpp).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <map>
 
+#include "uavloc/runtime/admission.hpp"
 #include "uavloc/runtime/service.hpp"
 
 namespace {
@@ -26,9 +30,10 @@ const char* phase_name(uavloc_MissionPhase p) {
 
 class Survey {
  public:
-  Survey(Service& svc, double altitude_override_m)
+  Survey(Service& svc, double altitude_override_m, uint64_t run_id)
       : svc_(svc), truth_(svc.participant()), mission_(svc.participant()), poses_(svc.participant()),
-        poses_rc_(poses_.reader.handle()) {
+        poses_rc_(poses_.reader.handle()), poses_check_(poses_.reader.handle(), "DronePose", svc.health()),
+        run_(svc.health(), svc.config().mission().mission_id(), run_id) {
     auto cfg = svc.config();
     if (altitude_override_m > 0) cfg.mutable_mission()->set_altitude_m(altitude_override_m);
     const auto& m = cfg.mission();
@@ -48,6 +53,7 @@ class Survey {
     state_.gamma_d_m = config::gamma_d_m(cfg);
     state_.gamma_h_m = config::gamma_h_m(cfg);
     state_.gd_count = static_cast<uint32_t>(cfg.gd_size());
+    state_.run_id = run_id;
 
     for (const auto& g : cfg.gd()) {
       uavloc_GroundTruth t{};
@@ -56,11 +62,13 @@ class Survey {
       t.x_m = g.x_m();
       t.y_m = g.y_m();
       t.z_m = config::gd_height_m(cfg, g);
+      t.run_id = run_id;
       truth_.writer.write(t);
     }
     svc.health().counter("gds") = static_cast<uint64_t>(cfg.gd_size());
     publish_mission();
-    spdlog::info("published {} GDs and mission '{}' (h = {} m)", cfg.gd_size(), m.mission_id(), m.altitude_m());
+    spdlog::info("published {} GDs and mission '{}' run {} (h = {} m)", cfg.gd_size(), m.mission_id(),
+                 format_run_id(run_id), m.altitude_m());
     svc.on_readable(poses_rc_.handle(), [this] { on_poses(); });
   }
 
@@ -68,6 +76,7 @@ class Survey {
   void on_poses() {
     poses_.reader.take([&](const dds::Sample<uavloc_DronePose>& s) {
       if (!s.info.valid_data) return;
+      if (!poses_check_.allowed(s.info) || !run_.accept(s.data.run_id, "DronePose")) return;
       ++svc_.health().counter("poses");
       auto& d = drones_[s.data.drone_id];
       if (s.data.armed) d.flew = true;
@@ -100,6 +109,8 @@ class Survey {
   dds::Publication<uavloc_MissionState> mission_;
   dds::Subscription<uavloc_DronePose> poses_;
   dds::ReadCondition poses_rc_;
+  WriterCheck poses_check_;
+  RunScope run_;
   uavloc_MissionState state_{};
   std::map<std::string, DroneState> drones_;
 };
@@ -121,7 +132,8 @@ int main(int argc, char** argv) {
   return run_main("survey", [&] {
     const auto cfg = config::load(common.config_path);
     Service svc("survey", common, cfg, shutdown);
-    Survey survey(svc, altitude_m);
+    const auto fixed = configured_run_id(common);
+    Survey survey(svc, altitude_m, fixed ? *fixed : new_run_id());
     return svc.run();
   });
 }

@@ -40,3 +40,8 @@ add_test(NAME accuracy_mismatch_checks_slow_and_systematic
   COMMAND study_accuracy --suite mismatch --seeds 1-3 --check --scenarios gm-300,gps-walk,anchor-bias,range-scale)
 set_tests_properties(accuracy_mismatch_runs accuracy_mismatch_checks accuracy_mismatch_checks_slow_and_systematic
   PROPERTIES LABELS "unit;accuracy" TIMEOUT 600)
+
+# The cost of DDS Security (issue 14): RangeSample -> PositionEstimate round trips on loopback,
+# unsecured and secured (tests/bench/secure_bus.sh runs both). A benchmark: not a test.
+add_executable(bench_secure_bus bench_secure_bus.cpp)
+target_link_libraries(bench_secure_bus PRIVATE uavloc_runtime)

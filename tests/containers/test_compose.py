@@ -55,9 +55,10 @@ def wait_for_measurements(compose, at_least, timeout_s=180):
     """Waits until the localizer has associated at least `at_least` measurements (mid-mission)."""
     deadline = time.time() + timeout_s
     while time.time() < deadline:
-        r = compose.run("exec", "-T", "survey", "uavloc-dashboard", "--once", "--settle", "1", "--json",
+        # In the recorder's container: it holds the dashboard's identity too (sim.yml).
+        r = compose.run("exec", "-T", "recorder", "uavloc-dashboard", "--once", "--settle", "1", "--json",
                         "/tmp/snap.json", check=False, capture=True)
-        r = compose.run("exec", "-T", "survey", "cat", "/tmp/snap.json", check=False, capture=True)
+        r = compose.run("exec", "-T", "recorder", "cat", "/tmp/snap.json", check=False, capture=True)
         try:
             snap = json.loads(r.stdout)
             for s in snap.get("services", []):
@@ -117,7 +118,12 @@ def main():
 
     out = tempfile.mkdtemp(prefix="uavloc-ct-")
     os.chmod(out, 0o777)
-    env = dict(os.environ, UAVLOC_OUT=out, UAVLOC_SPEED=args.speed, UAVLOC_SEED=args.seed)
+    # sim.yml runs secured: the station's keys, made for this run (kept out of $out, which the
+    # recorder writes).
+    keys = tempfile.mkdtemp(prefix="uavloc-ct-keys-")
+    certs = os.path.join(os.path.dirname(os.path.abspath(args.compose)), "..", "security", "uavloc-certs")
+    subprocess.run([certs, keys], check=True, stdout=subprocess.DEVNULL)
+    env = dict(os.environ, UAVLOC_OUT=out, UAVLOC_SPEED=args.speed, UAVLOC_SEED=args.seed, UAVLOC_KEYS=keys)
     project = f"uavlocct{os.getpid()}"
     compose = Compose(args.compose, project, env)
     failures = []

@@ -24,6 +24,7 @@
 #include "uavloc/localization/algorithm.hpp"
 #include "uavloc/runtime/clock.hpp"
 #include "uavloc/runtime/config.hpp"
+#include "uavloc/runtime/service.hpp"
 #include "uavloc/runtime/topics.hpp"
 
 extern char** environ;
@@ -111,7 +112,7 @@ Flight make_flight(const config::StationConfig& cfg) {
 class FlightPublisher {
  public:
   explicit FlightPublisher(dds_domainid_t domain)
-      : p_(domain), poses_(p_), ranges_(p_), mission_(p_) {}
+      : p_(uavloc::open_participant("replay", "scaleout-driver", domain)), poses_(p_), ranges_(p_), mission_(p_) {}
   dds::Participant& participant() { return p_; }
 
   // Publishes poses and ranges with stamps in [from, to) of the flight.

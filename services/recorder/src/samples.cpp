@@ -28,6 +28,7 @@ void to_proto(const uavloc_DronePose& in, DronePose& out) {
   out.set_usable(in.usable);
   out.set_armed(in.armed);
   out.set_seq(in.seq);
+  out.set_run_id(in.run_id);
 }
 
 void from_proto(const DronePose& in, uavloc_DronePose& out) {
@@ -51,6 +52,7 @@ void from_proto(const DronePose& in, uavloc_DronePose& out) {
   out.usable = in.usable();
   out.armed = in.armed();
   out.seq = in.seq();
+  out.run_id = in.run_id();
 }
 
 void to_proto(const uavloc_RangeSample& in, RangeSample& out) {
@@ -62,6 +64,7 @@ void to_proto(const uavloc_RangeSample& in, RangeSample& out) {
   out.set_seq(in.seq);
   out.set_uwb_address(in.uwb_address);
   out.set_source(in.source);
+  out.set_run_id(in.run_id);
 }
 
 void from_proto(const RangeSample& in, uavloc_RangeSample& out) {
@@ -74,6 +77,7 @@ void from_proto(const RangeSample& in, uavloc_RangeSample& out) {
   out.seq = in.seq();
   out.uwb_address = static_cast<uint16_t>(in.uwb_address());
   copy_str(out.source, in.source());
+  out.run_id = in.run_id();
 }
 
 void to_proto(const uavloc_GroundTruth& in, GroundTruth& out) {
@@ -82,6 +86,7 @@ void to_proto(const uavloc_GroundTruth& in, GroundTruth& out) {
   out.set_x_m(in.x_m);
   out.set_y_m(in.y_m);
   out.set_z_m(in.z_m);
+  out.set_run_id(in.run_id);
 }
 
 void from_proto(const GroundTruth& in, uavloc_GroundTruth& out) {
@@ -91,6 +96,7 @@ void from_proto(const GroundTruth& in, uavloc_GroundTruth& out) {
   out.x_m = in.x_m();
   out.y_m = in.y_m();
   out.z_m = in.z_m();
+  out.run_id = in.run_id();
 }
 
 void to_proto(const uavloc_DroneTruth& in, DroneTruth& out) {
@@ -103,6 +109,7 @@ void to_proto(const uavloc_DroneTruth& in, DroneTruth& out) {
   out.set_rolling_y_m(in.rolling_y_m);
   out.set_altitude_err_m(in.altitude_err_m);
   out.set_seq(in.seq);
+  out.set_run_id(in.run_id);
 }
 
 void from_proto(const DroneTruth& in, uavloc_DroneTruth& out) {
@@ -116,6 +123,7 @@ void from_proto(const DroneTruth& in, uavloc_DroneTruth& out) {
   out.rolling_y_m = in.rolling_y_m();
   out.altitude_err_m = in.altitude_err_m();
   out.seq = in.seq();
+  out.run_id = in.run_id();
 }
 
 void to_proto(const uavloc_MissionState& in, MissionState& out) {
@@ -135,6 +143,7 @@ void to_proto(const uavloc_MissionState& in, MissionState& out) {
   out.set_gamma_d_m(in.gamma_d_m);
   out.set_gamma_h_m(in.gamma_h_m);
   out.set_gd_count(in.gd_count);
+  out.set_run_id(in.run_id);
 }
 
 void from_proto(const MissionState& in, uavloc_MissionState& out) {
@@ -155,6 +164,7 @@ void from_proto(const MissionState& in, uavloc_MissionState& out) {
   out.gamma_d_m = in.gamma_d_m();
   out.gamma_h_m = in.gamma_h_m();
   out.gd_count = in.gd_count();
+  out.run_id = in.run_id();
 }
 
 void to_proto(const uavloc_PositionEstimate& in, PositionEstimate& out) {
@@ -172,6 +182,7 @@ void to_proto(const uavloc_PositionEstimate& in, PositionEstimate& out) {
   out.set_measurements(in.measurements);
   out.set_status(static_cast<EstimateStatus>(in.status));
   out.set_reason(in.reason);
+  out.set_run_id(in.run_id);
 }
 
 void from_proto(const PositionEstimate& in, uavloc_PositionEstimate& out) {
@@ -190,6 +201,7 @@ void from_proto(const PositionEstimate& in, uavloc_PositionEstimate& out) {
   out.measurements = in.measurements();
   out.status = static_cast<uavloc_EstimateStatus>(in.status());
   copy_str(out.reason, in.reason());
+  out.run_id = in.run_id();
 }
 
 void to_proto(const uavloc_ServiceHealth& in, ServiceHealth& out) {

@@ -15,6 +15,7 @@
 #include "scan_fixture.hpp"
 #include "uavloc/runtime/clock.hpp"
 #include "uavloc/runtime/config.hpp"
+#include "uavloc/runtime/service.hpp"
 #include "uavloc/runtime/topics.hpp"
 
 extern char** environ;
@@ -73,7 +74,8 @@ class Process {
 
 TEST(LocalizerService, LateJoinerLocalizesTheWholeFlightAndFinalizes) {
   const auto cfg = config::load("");
-  dds::Participant p(test_domain());
+  // Stands in for a whole flight, as a replay does (the access table lets replay write every topic).
+  const dds::Participant p = uavloc::open_participant("replay", "test-localizer-service", test_domain());
   dds::Publication<uavloc_DronePose> poses(p);
   dds::Publication<uavloc_RangeSample> ranges(p);
   dds::Publication<uavloc_MissionState> mission(p);

@@ -86,7 +86,26 @@ class Participant : public Entity {
   // domain: DDS domain id; the network configuration comes from CYCLONEDDS_URI.
   explicit Participant(dds_domainid_t domain)
       : Entity(check(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant")) {}
+  // qos: the participant's USER_DATA (the identity every writer repeats, access.hpp) and, when
+  // secured, the DDS Security properties.
+  Participant(dds_domainid_t domain, const Qos& qos)
+      : Entity(check(dds_create_participant(domain, qos.get(), nullptr), "dds_create_participant")) {}
 };
+
+// The writer QoS that carries the participant's USER_DATA (its declared identity), so a reader
+// can tell who wrote a sample from the matched publication (admission.hpp). Other policies stay
+// unset and come from the topic, as for a writer created without QoS.
+inline Qos writer_qos(dds_entity_t participant, const Qos* base) {
+  Qos q;
+  if (base) q = *base;
+  Qos pq;
+  void* ud = nullptr;
+  size_t n = 0;
+  if (dds_get_qos(participant, pq.get()) == DDS_RETCODE_OK && dds_qget_userdata(pq.get(), &ud, &n) && ud && n > 0)
+    dds_qset_userdata(q.get(), ud, n);
+  dds_free(ud);
+  return q;
+}
 
 template <class T>
 struct TopicTraits;  // { static const dds_topic_descriptor_t* descriptor(); static const char* name(); }
@@ -106,7 +125,7 @@ template <class T>
 class Writer : public Entity {
  public:
   Writer(const Participant& p, const Topic<T>& t, const Qos* qos = nullptr)
-      : Entity(check(dds_create_writer(p.handle(), t.handle(), qos ? qos->get() : nullptr, nullptr),
+      : Entity(check(dds_create_writer(p.handle(), t.handle(), writer_qos(p.handle(), qos).get(), nullptr),
                      "dds_create_writer")) {}
 
   void write(const T& sample) const { check(dds_write(handle(), &sample), "dds_write"); }

@@ -41,10 +41,24 @@ struct CommonOptions {
   std::string log_level = "info";
   int domain = -1;          // -1: from the config (dds.domain_id)
   std::string service_id;   // empty: "<kind>@<hostname>:<pid>"
+  std::string run_id;       // empty: $UAVLOC_RUN_ID, else chosen by the survey / followed (admission.hpp)
+  std::string security_dir; // empty: $UAVLOC_SECURITY_DIR, else the config's dds.security_dir, else unsecured
 };
 
-// Adds --config, --log-level, --domain, --service-id.
+// Adds --config, --log-level, --domain, --service-id, --run-id, --security.
 void add_common_options(CLI::App& app, CommonOptions& o);
+
+// The DDS Security directory in effect (--security, $UAVLOC_SECURITY_DIR, dds.security_dir), or
+// empty for an unsecured participant.
+std::string security_dir(const CommonOptions& o, const config::StationConfig& cfg);
+
+// A participant that declares who it is (USER_DATA "uavloc kind=K id=I", repeated by its writers)
+// and, when a security directory is in effect, authenticates with the kind's identity from it
+// (layout: deploy/uavloc certs). Throws with a clear message when the kind has no identity there.
+dds::Participant open_participant(const std::string& kind, const std::string& service_id,
+                                  const CommonOptions& o, const config::StationConfig& cfg);
+dds::Participant open_participant(const std::string& kind, const std::string& service_id, dds_domainid_t domain,
+                                  const std::string& security_dir = "");
 
 // Sets up spdlog (stderr, level by name: trace debug info warn error critical off).
 void setup_logging(const std::string& level, const std::string& kind);
