@@ -19,3 +19,10 @@ set_tests_properties(security_attacks_unsecured security_attacks_secured PROPERT
 
 # The access table and the identity encoding (pure logic).
 uavloc_unit_test(NAME test_access SOURCES test_access.cpp LIBS uavloc_runtime)
+
+# A leaked key revoked by re-issuing the permissions without it (domain 72).
+add_test(NAME security_revoke
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_revoke.py
+          --certs ${PROJECT_SOURCE_DIR}/deploy/security/uavloc-certs --bin ${CMAKE_BINARY_DIR}/bin
+          --intruder $<TARGET_FILE:uavloc-intruder> --domain 72)
+set_tests_properties(security_revoke PROPERTIES LABELS security TIMEOUT 200 ENVIRONMENT "${UAVLOC_TEST_ENV}")
