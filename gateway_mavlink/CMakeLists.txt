@@ -18,6 +18,7 @@ target_include_directories(mavlink_c SYSTEM INTERFACE ${MAVLINK_GEN_DIR})
 add_library(uavloc_mavlink STATIC
   src/url.cpp
   src/decoder.cpp
+  src/signing.cpp
   src/geodesy.cpp
   src/time_map.cpp
   src/pose_tracker.cpp
