@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -53,7 +55,7 @@ SigningKey parse_signing_key(std::string_view s) {
 
 SigningKey load_signing_key(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error("signing key " + path + ": cannot open");
+  if (!f) throw std::runtime_error("signing key " + path + ": cannot open (" + std::strerror(errno) + ")");
   const std::string contents((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (f.bad()) throw std::runtime_error("signing key " + path + ": read error");
   try {
