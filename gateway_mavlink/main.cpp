@@ -5,15 +5,21 @@
 // asked. Poses are converted to ENU about HOME (the config's, or the autopilot's HOME_POSITION when
 // drone.home_from_autopilot) and stamped with the autopilot's measurement time mapped onto the
 // station clock (TIMESYNC at 1 Hz, SYSTEM_TIME, arrival bound: time_map.hpp).
+// With a signing key (--signing-key / drone.mavlink_signing_key_file) incoming signed frames are
+// verified (MAVLink 2 signing: signing.hpp), unsigned ones accepted and counted or, with
+// --require-signing, rejected; everything the gateway sends is signed with its own link id.
 // Threads: the I/O thread owns the link, decoder and tracker; the service loop only publishes
 // health (thread-safe counters).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <array>
+#include <memory>
 #include <thread>
 
 #include "uavloc/mavlink/decoder.hpp"
 #include "uavloc/mavlink/pose_tracker.hpp"
+#include "uavloc/mavlink/signing.hpp"
 #include "uavloc/mavlink/transport.hpp"
 #include "uavloc/mavlink/url.hpp"
 #include "uavloc/runtime/service.hpp"
@@ -32,7 +38,25 @@ struct Options {
   int sysid = -1;
   double heartbeat_timeout_s = -1;  // -1: the config's drone.heartbeat_timeout_s
   bool home_from_autopilot = false;
+  std::string signing_key_file;  // empty: the config's drone.mavlink_signing_key_file
+  bool require_signing = false;  // or the config's drone.mavlink_require_signing
+  int signing_link_id = 0;
 };
+
+// The link's signing state, or none without a key.
+std::shared_ptr<mav::Signing> make_signing(const Options& o, const config::Drone& drone) {
+  const std::string file = o.signing_key_file.empty() ? drone.mavlink_signing_key_file() : o.signing_key_file;
+  const bool require = o.require_signing || drone.mavlink_require_signing();
+  if (file.empty()) {
+    if (require) throw std::invalid_argument("--require-signing needs a key (--signing-key FILE)");
+    return nullptr;
+  }
+  auto s = std::make_shared<mav::Signing>(mav::load_signing_key(file), static_cast<uint8_t>(o.signing_link_id),
+                                          require, SystemClock::instance().now_ns());
+  spdlog::info("MAVLink signing: key from {}, our link id {}; unsigned frames {}", file, o.signing_link_id,
+               require ? "rejected" : "accepted (counted: unsigned_accepted)");
+  return s;
+}
 
 class Gateway {
  public:
@@ -44,11 +68,14 @@ class Gateway {
                             svc.config().home().alt_m()}),
         heartbeat_timeout_s_(o.heartbeat_timeout_s > 0 ? o.heartbeat_timeout_s : drone.heartbeat_timeout_s()),
         home_from_autopilot_(o.home_from_autopilot || drone.home_from_autopilot()),
+        signing_(make_signing(o, drone)),
+        decoder_(signing_),
         tracker_(home_,
                  mav::PoseTracker::Params{
                      static_cast<uint8_t>(o.sysid >= 0 ? o.sysid : static_cast<int>(drone.sysid())),
                      static_cast<int64_t>(heartbeat_timeout_s_ * 1e9), home_from_autopilot_}),
         poses_(svc.participant()) {
+    if (signing_) signing_->attach(tx_);
     if (!(heartbeat_timeout_s_ > 0)) {
       throw std::invalid_argument("drone.heartbeat_timeout_s must be > 0 (got " +
                                   std::to_string(heartbeat_timeout_s_) + ")");
@@ -70,6 +97,13 @@ class Gateway {
     auto& c_lost = svc_.health().counter("link_losses");
     auto& c_reboots = svc_.health().counter("autopilot_reboots");
     auto& c_sigs = svc_.health().counter("signature_errors");
+    auto& c_signed = svc_.health().counter("signed_frames");
+    auto& c_unsigned_ok = svc_.health().counter("unsigned_accepted");
+    auto& c_unsigned_rej = svc_.health().counter("unsigned_rejected");
+    auto& c_bad_sig = svc_.health().counter("bad_signature");
+    auto& c_replayed = svc_.health().counter("replayed");
+    auto& c_stale = svc_.health().counter("stale_timestamp");
+    auto& c_streams = svc_.health().counter("too_many_signing_streams");
     auto& c_reconnects = svc_.health().counter("reconnects");
     auto& c_timesync = svc_.health().counter("timesync_samples");
     auto& c_systime = svc_.health().counter("system_time_samples");
@@ -80,8 +114,15 @@ class Gateway {
     while (!svc_.stopping()) {
       const size_t n = link_->read(buf, sizeof buf, std::chrono::milliseconds(100));
       const int64_t arrival = SystemClock::instance().now_ns();
+      if (signing_) signing_->advance_clock(arrival);
       if (n > 0) {
-        decoder_.feed(buf, n, [&](const mavlink_message_t& m) { on_frame(m, arrival); });
+        decoder_.feed(
+            buf, n, [&](const mavlink_message_t& m) { on_frame(m, arrival); },
+            [&](mav::SigningReject why, const mavlink_message_t& m) { on_rejected(why, m); });
+        if (decoder_.stats().unsigned_accepted > 0 && !unsigned_logged_) {
+          unsigned_logged_ = true;
+          spdlog::warn("unsigned MAVLink frames accepted (no --require-signing): counted in unsigned_accepted");
+        }
       }
       if (tracker_.update_link(arrival)) on_link_lost(arrival);
       const auto now = std::chrono::steady_clock::now();
@@ -112,11 +153,25 @@ class Gateway {
       c_lost = tracker_.stats().link_losses;
       c_reboots = tracker_.time_map().reboots();
       c_sigs = d.signature_errors;
+      c_signed = d.signed_frames;
+      c_unsigned_ok = d.unsigned_accepted;
+      c_unsigned_rej = d.unsigned_rejected;
+      c_bad_sig = d.bad_signature;
+      c_replayed = d.replayed;
+      c_stale = d.stale_timestamp;
+      c_streams = d.too_many_streams;
       c_reconnects = link_->stats().connects > 0 ? link_->stats().connects - 1 : 0;
       c_timesync = tracker_.time_map().stats().timesync_samples;
       c_systime = tracker_.time_map().stats().system_time_samples;
       c_time_source = static_cast<uint64_t>(source);
       c_home_ignored = tracker_.stats().home_changes_ignored;
+    }
+    if (signing_) {
+      const auto& d = decoder_.stats();
+      spdlog::info("MAVLink signing: {} signed frames accepted, {} unsigned accepted, {} unsigned rejected, {} bad "
+                   "signature, {} replayed, {} stale timestamp, {} over the stream limit",
+                   d.signed_frames, d.unsigned_accepted, d.unsigned_rejected, d.bad_signature, d.replayed,
+                   d.stale_timestamp, d.too_many_streams);
     }
   }
 
@@ -145,6 +200,17 @@ class Gateway {
       last_position_ns_ = arrival;
       publish(*pose);
     }
+  }
+
+  // Logged once per reason (the counters carry the rest): a flood of forged frames must not flood
+  // the log.
+  void on_rejected(mav::SigningReject why, const mavlink_message_t& m) {
+    auto& logged = reject_logged_[static_cast<size_t>(why)];
+    if (logged) return;
+    logged = true;
+    spdlog::warn("MAVLink frame rejected: {} (sysid {} compid {} msgid {}{}); further ones only counted", to_string(why),
+                 static_cast<int>(m.sysid), static_cast<int>(m.compid), static_cast<uint32_t>(m.msgid),
+                 (m.incompat_flags & MAVLINK_IFLAG_SIGNED) ? ", link id " + std::to_string(m.signature[0]) : "");
   }
 
   void on_link_lost(int64_t now) {
@@ -199,13 +265,13 @@ class Gateway {
   // time (ns) and our ts1, which the tracker turns into a round-trip offset sample.
   void send_timesync() {
     mavlink_message_t m;
-    mavlink_msg_timesync_pack_chan(kGcsSysid, kGcsCompid, MAVLINK_COMM_0, &m, 0, SystemClock::instance().now_ns());
+    mavlink_msg_timesync_pack_status(kGcsSysid, kGcsCompid, &tx_, &m, 0, SystemClock::instance().now_ns());
     send(m);
   }
 
   void send_heartbeat() {
     mavlink_message_t m;
-    mavlink_msg_heartbeat_pack_chan(kGcsSysid, kGcsCompid, MAVLINK_COMM_0, &m, MAV_TYPE_GCS,
+    mavlink_msg_heartbeat_pack_status(kGcsSysid, kGcsCompid, &tx_, &m, MAV_TYPE_GCS,
                                     MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
     send(m);
   }
@@ -218,7 +284,7 @@ class Gateway {
     for (const Want w : {Want{MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 100000.f}, Want{MAVLINK_MSG_ID_GPS_RAW_INT, 100000.f},
                          Want{MAVLINK_MSG_ID_HOME_POSITION, 1000000.f}, Want{MAVLINK_MSG_ID_SYSTEM_TIME, 1000000.f}}) {
       mavlink_message_t m;
-      mavlink_msg_command_long_pack_chan(kGcsSysid, kGcsCompid, MAVLINK_COMM_0, &m, *tracker_.target(), 1,
+      mavlink_msg_command_long_pack_status(kGcsSysid, kGcsCompid, &tx_, &m, *tracker_.target(), 1,
                                          MAV_CMD_SET_MESSAGE_INTERVAL, 0, static_cast<float>(w.msgid),
                                          w.interval_us, 0, 0, 0, 0, 0);
       send(m);
@@ -233,12 +299,16 @@ class Gateway {
   double heartbeat_timeout_s_;
   bool home_from_autopilot_;
   int64_t last_position_ns_ = 0;
+  std::shared_ptr<mav::Signing> signing_;  // null without a key
   mav::FrameDecoder decoder_;
+  mavlink_status_t tx_{};  // our sequence numbers and, with a key, signing of what we send
   mav::PoseTracker tracker_;
   dds::Publication<uavloc_DronePose> poses_;
   uint64_t published_ = 0;
   std::optional<mav::Pose> last_;
   bool home_checked_ = false;
+  bool unsigned_logged_ = false;
+  std::array<bool, 5> reject_logged_{};  // per mav::SigningReject
 };
 
 }  // namespace
@@ -262,6 +332,14 @@ int main(int argc, char** argv) {
   app.add_flag("--home-from-autopilot", o.home_from_autopilot,
                "ENU origin = the autopilot's HOME_POSITION (default: config drone.home_from_autopilot, else "
                "station.home)");
+  app.add_option("--signing-key", o.signing_key_file,
+                 "MAVLink 2 signing: the 32-byte secret key file (32 raw bytes or 64 hex digits); signed frames are "
+                 "verified, what we send is signed (default: config drone.mavlink_signing_key_file, none)");
+  app.add_flag("--require-signing", o.require_signing,
+               "Reject unsigned frames (MAVLink 1 included); needs a key (default: config "
+               "drone.mavlink_require_signing; without it unsigned frames are accepted and counted)");
+  app.add_option("--signing-link-id", o.signing_link_id, "Link id in the signatures we send (default 0)")
+      ->check(CLI::Range(0, 255));
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, "gateway-mavlink");
   return run_main("gateway-mavlink", [&] {
