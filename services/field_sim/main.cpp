@@ -50,6 +50,7 @@ struct Options {
   uint64_t seed = 1;
   double speed = 1.0;
   std::string mavlink_url;
+  std::string signing_key_file;  // MAVLink 2 signing of the autopilot's frames; empty: unsigned
   std::string uwb_link;
   std::string uwb_mode = "auto";  // the interface the UWB gateway is expected to read the tag by
   double altitude_m = 0;  // 0: from config
@@ -139,6 +140,14 @@ struct Gd {
   uint64_t ranges = 0;
 };
 
+std::shared_ptr<mav::Signing> make_signing(const Options& o) {
+  if (o.signing_key_file.empty()) return nullptr;
+  auto s = std::make_shared<mav::Signing>(mav::load_signing_key(o.signing_key_file), 0, false,
+                                          SystemClock::instance().now_ns());
+  spdlog::info("MAVLink signing: key from {}, link id 0", o.signing_key_file);
+  return s;
+}
+
 class FieldSim {
  public:
   FieldSim(const Options& o, const config::StationConfig& cfg, ShutdownSignal& shutdown)
@@ -156,7 +165,7 @@ class FieldSim {
                                                      : home_.home()),
         tag_(o.uwb_link.empty() ? "/tmp/uavloc-uwb-" + drone_id_ : o.uwb_link,
              sim::parse_tag_interface(o.uwb_mode).value_or(sim::TagInterface::kAuto)),
-        ap_(static_cast<uint8_t>(o.drone_index + 1)),
+        ap_(static_cast<uint8_t>(o.drone_index + 1), MAV_COMP_ID_AUTOPILOT1, make_signing(o)),
         svc_("field-sim", o.common, cfg, shutdown),
         truth_(svc_.participant()) {
     // One timebase for time_boot_ms (boot_, set after svc_ was built) and TIMESYNC's tc1: the
@@ -463,6 +472,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--mavlink-url", o.mavlink_url,
                  "Where the autopilot sends: udpout://HOST:PORT (default: the config's gateway udpin address)");
+  app.add_option("--signing-key", o.signing_key_file,
+                 "MAVLink 2 signing: the autopilot signs its frames with this 32-byte key file (32 raw bytes or 64 "
+                 "hex digits) and verifies the gateway's signed frames (default: unsigned)");
   app.add_option("--uwb-link", o.uwb_link,
                  "Path of the symlink to the tag's pseudo-terminal (default /tmp/uavloc-uwb-<drone>)");
   app.add_option("--uwb-mode", o.uwb_mode,

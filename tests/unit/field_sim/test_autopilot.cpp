@@ -58,5 +58,30 @@ TEST(SimAutopilot, AcknowledgesMessageIntervalRequests) {
   EXPECT_EQ(ap.interval_requests(), 1u);
 }
 
+// --signing-key: every frame the simulated autopilot sends is signed, so a gateway requiring
+// signatures with the same key takes them and one with another key takes none.
+TEST(SimAutopilot, SignsEveryFrameWithItsKey) {
+  mav::SigningKey k{}, other{};
+  for (size_t i = 0; i < k.size(); ++i) {
+    k[i] = static_cast<uint8_t>(i + 1);
+    other[i] = static_cast<uint8_t>(i + 2);
+  }
+  const int64_t now = 1'766'400'000'000'000'000;
+  SimAutopilot ap(1, MAV_COMP_ID_AUTOPILOT1, std::make_shared<mav::Signing>(k, 0, false, now));
+  const geo::Geodetic home{43.1107, 12.3892, 300};
+  const std::vector<SimAutopilot::Frame> frames{ap.heartbeat(true), ap.home_position(home), ap.system_time(1000),
+                                                ap.gps_raw(1000, home, GPS_FIX_TYPE_3D_FIX, 1, 1),
+                                                ap.global_position(1000, home, 0, Eigen::Vector3d::Zero())};
+  for (const auto& [key, want] : {std::pair{k, frames.size()}, std::pair{other, size_t{0}}}) {
+    mav::FrameDecoder gw(std::make_shared<mav::Signing>(key, 0, /*require_signed=*/true, now));
+    size_t n = 0;
+    for (const auto& f : frames) gw.feed(f.data(), f.size(), [&](const mavlink_message_t&) { ++n; });
+    EXPECT_EQ(n, want);
+    EXPECT_EQ(gw.stats().signed_frames, want);
+    EXPECT_EQ(gw.stats().bad_signature, frames.size() - want);
+    EXPECT_EQ(gw.stats().unsigned_rejected, 0u);
+  }
+}
+
 }  // namespace
 }  // namespace uavloc::sim

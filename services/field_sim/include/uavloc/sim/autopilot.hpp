@@ -6,21 +6,26 @@
 // which it answers as ArduPilot does: tc1 = its time since boot in ns, ts1 echoed).
 // Boot time: the steady clock at construction (construct it together with the caller's own boot
 // stamp, so time_boot_ms in its frames and tc1 in its TIMESYNC answers share one timebase), or the
-// clock given to set_boot_clock(). Not thread-safe.
+// clock given to set_boot_clock(). With a Signing every frame is signed (MAVLink 2 signing, its
+// clock the system clock's UTC) and the ground station's signed frames are verified (unsigned ones
+// accepted). Not thread-safe.
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "uavloc/mavlink/decoder.hpp"
 #include "uavloc/mavlink/geodesy.hpp"
+#include "uavloc/mavlink/signing.hpp"
 
 namespace uavloc::sim {
 
 class SimAutopilot {
  public:
   using Frame = std::vector<uint8_t>;
-  explicit SimAutopilot(uint8_t sysid = 1, uint8_t compid = MAV_COMP_ID_AUTOPILOT1);
+  explicit SimAutopilot(uint8_t sysid = 1, uint8_t compid = MAV_COMP_ID_AUTOPILOT1,
+                        std::shared_ptr<mav::Signing> signing = nullptr);
 
   Frame heartbeat(bool armed) ;
   Frame global_position(uint32_t boot_ms, const geo::Geodetic& g, double alt_rel_m,
@@ -44,8 +49,11 @@ class SimAutopilot {
 
  private:
   Frame finish(mavlink_message_t& m);
+  mavlink_status_t* tx();  // the status to pack with (signing clock advanced)
   uint8_t sysid_, compid_;
+  std::shared_ptr<mav::Signing> signing_;  // null: unsigned
   mav::FrameDecoder decoder_;
+  mavlink_status_t tx_{};  // our sequence numbers (the autopilot's alone) and signing
   uint32_t gcs_heartbeats_ = 0;
   uint32_t interval_requests_ = 0;
   uint32_t timesync_answers_ = 0;
