@@ -10,3 +10,15 @@ add_test(NAME interop_mavlink_udp COMMAND ${_interop} --link udp --domain 51 --p
 add_test(NAME interop_mavlink_serial COMMAND ${_interop} --link serial --domain 52 --timesync)
 set_tests_properties(interop_mavlink_udp interop_mavlink_serial PROPERTIES
   LABELS interop TIMEOUT 120 ENVIRONMENT "${UAVLOC_TEST_ENV}")
+
+# MAVLink 2 signing (UDP): a signing pymavlink autopilot with the gateway's key (poses, replays
+# rejected), an unsigned one accepted and counted, a wrong key and --require-signing (no poses).
+add_test(NAME interop_mavlink_signed COMMAND ${_interop} --link udp --domain 53 --port 14753 --signing signed)
+add_test(NAME interop_mavlink_signing_accept_unsigned
+  COMMAND ${_interop} --link udp --domain 54 --port 14754 --signing accept-unsigned)
+add_test(NAME interop_mavlink_signing_wrong_key
+  COMMAND ${_interop} --link udp --domain 55 --port 14755 --signing wrong-key)
+add_test(NAME interop_mavlink_signing_require_unsigned
+  COMMAND ${_interop} --link udp --domain 56 --port 14756 --signing require-unsigned)
+set_tests_properties(interop_mavlink_signed interop_mavlink_signing_accept_unsigned interop_mavlink_signing_wrong_key
+  interop_mavlink_signing_require_unsigned PROPERTIES LABELS interop TIMEOUT 120 ENVIRONMENT "${UAVLOC_TEST_ENV}")

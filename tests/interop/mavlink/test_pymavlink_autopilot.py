@@ -16,6 +16,21 @@ Checks, on the samples printed by uavloc-test-pose-dump:
 - fix type / accuracy from GPS_RAW_INT, usable, armed, link OK; >= 90 % of positions delivered;
 - after the autopilot goes silent: a LOST, unusable sample.
 
+--signing (UDP only): MAVLink 2 signing, keys made here (32 random bytes; the gateway's as 64 hex
+digits, the autopilot's raw through pymavlink's setup_signing):
+- signed: both sides the same key; the autopilot signs (link id 7) and, like a signing autopilot,
+  drops what the gateway sends unless it is signed with the key, so the streams are requested only
+  if the gateway signs right; all checks above. Then the last GLOBAL_POSITION_INT is sent again
+  byte for byte 3 times (a replay): the gateway must count 3 replayed frames.
+- accept-unsigned: the gateway has a key, the autopilot does not sign: all checks above, and the
+  gateway counts its frames as unsigned_accepted.
+- wrong-key: the autopilot signs with another key and streams unasked (it rejects the gateway's
+  requests): no DronePose at all, every frame counted as bad_signature, logged once.
+- require-unsigned: the gateway has a key and --require-signing, the autopilot does not sign and
+  streams unasked: no DronePose at all, every frame counted as unsigned_rejected, logged once.
+The gateway's counts are read from the signing summary it logs at exit (the ServiceHealth counters'
+values).
+
 --link udp: mavutil.mavlink_connection('udpout:127.0.0.1:PORT'), MAVLink 2.
 --link serial: a pty pair from socat; the gateway opens one end as serial://PTY:115200, pymavlink's
 MAVLink codec runs on the other, mixing v1 (HEARTBEAT, GLOBAL_POSITION_INT) and v2 frames.
@@ -24,6 +39,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -112,7 +128,7 @@ class ByteSink:
 class Autopilot:
     """The MAVLink side: pymavlink's codec over UDP (mavutil) or over a pty."""
 
-    def __init__(self, link, target, use_timesync):
+    def __init__(self, link, target, use_timesync, key=None):
         self.use_timesync = use_timesync
         if link == "udp":
             self.conn = mavutil.mavlink_connection(f"udpout:{target}", source_system=1, source_component=1,
@@ -126,7 +142,16 @@ class Autopilot:
             tty.setraw(self.fd)
             self.mav = mavlink2.MAVLink(ByteSink(self.fd), srcSystem=1, srcComponent=1)
             self.mav.robust_parsing = True
+        if key is not None:
+            # Sign everything, accept only frames signed with the key (no allow_unsigned_callback).
+            self.mav.signing.secret_key = key
+            self.mav.signing.sign_outgoing = True
+            self.mav.signing.allow_unsigned_callback = None
+            self.mav.signing.link_id = 7
+            self.mav.signing.timestamp = int((time.time() - 1420070400) * 100_000)  # 10 us since 2015
         self.v1_for = set() if link == "udp" else {"heartbeat", "global_position_int"}
+        self.gcs_signed = 0  # gateway frames that arrived signed (and, with a key, verified)
+        self.bad_data = 0
         # The autopilot booted 123.456 s ago (a whole microsecond, so SYSTEM_TIME carries it exactly).
         self.boot_utc_ns = (time.time_ns() - 123_456_000_000) // 1000 * 1000
         self.gcs_heartbeats = 0
@@ -138,7 +163,16 @@ class Autopilot:
         return (time.time_ns() - self.boot_utc_ns) // 1_000_000
 
     def send(self, name, *args):
-        getattr(self.mav, name + "_send")(*args, force_mavlink1=name in self.v1_for)
+        """Sends a message; returns its bytes as they went out (signature included)."""
+        m = getattr(self.mav, name + "_encode")(*args)
+        self.mav.send(m, force_mavlink1=name in self.v1_for)
+        return m.get_msgbuf()
+
+    def send_raw(self, buf):
+        if self.conn is not None:
+            self.conn.write(buf)
+        else:
+            os.write(self.fd, buf)
 
     def receive(self):
         msgs = []
@@ -159,6 +193,11 @@ class Autopilot:
                     msgs.append(m)
         for m in msgs:
             t = m.get_type()
+            if t == "BAD_DATA":
+                self.bad_data += 1
+                continue
+            if m.get_srcSystem() == 255 and m.get_signed():
+                self.gcs_signed += 1
             if t == "HEARTBEAT" and m.type == mavutil.mavlink.MAV_TYPE_GCS:
                 self.gcs_heartbeats += 1
             elif t == "COMMAND_LONG" and m.command == mavutil.mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
@@ -192,7 +231,12 @@ def main():
     ap.add_argument("--domain", type=int, default=51, help="DDS domain (MAVLink tests: 50-59)")
     ap.add_argument("--port", type=int, default=14751, help="UDP port (MAVLink tests: 14700-14799)")
     ap.add_argument("--timesync", action="store_true", help="answer TIMESYNC requests")
+    ap.add_argument("--signing", choices=["none", "signed", "accept-unsigned", "wrong-key", "require-unsigned"],
+                    default="none", help="MAVLink 2 signing case (UDP only; see above)")
     args = ap.parse_args()
+    if args.signing != "none" and args.link != "udp":
+        ap.error("--signing needs --link udp")
+    expect_poses = args.signing in ("none", "signed", "accept-unsigned")
     if "CYCLONEDDS_URI" not in os.environ:
         here = os.path.dirname(os.path.abspath(__file__))
         os.environ["CYCLONEDDS_URI"] = "file://" + os.path.normpath(os.path.join(here, "../../../deploy/dds/loopback.xml"))
@@ -236,13 +280,23 @@ def main():
                 print("FAIL: socat made no pty pair")
                 return 1
             gw_url, ap_target = f"serial://{a}:115200", b
+        gw_args = []
+        ap_key = None
+        if args.signing != "none":
+            gw_key = os.urandom(32)
+            with open(f"{work}/gateway.key", "w") as f:
+                f.write(gw_key.hex() + "\n")
+            gw_args = ["--signing-key", f"{work}/gateway.key"]
+            if args.signing == "require-unsigned":
+                gw_args.append("--require-signing")
+            ap_key = {"signed": gw_key, "wrong-key": os.urandom(32)}.get(args.signing)
         gw_log = open(f"{work}/gateway.log", "w")
         gw = subprocess.Popen([f"{args.bin}/uavloc-gateway-mavlink", "--domain", str(args.domain), "--url", gw_url,
                                "--home-from-autopilot", "--heartbeat-timeout", str(HEARTBEAT_TIMEOUT_S),
-                               "--drone", "pymav1"], stdout=gw_log, stderr=subprocess.STDOUT)
+                               "--drone", "pymav1", *gw_args], stdout=gw_log, stderr=subprocess.STDOUT)
         procs.append(gw)
 
-        autopilot = Autopilot(args.link, ap_target, args.timesync)
+        autopilot = Autopilot(args.link, ap_target, args.timesync, ap_key)
         sent = []  # (stamp UTC ns, enu)
         deadline = time.monotonic() + 60
         next_1hz = 0.0
@@ -256,7 +310,9 @@ def main():
                 autopilot.home()
                 autopilot.system_time()
                 next_1hz = now + 1.0
-            streaming = (autopilot.intervals.get(33, 0) > 0 and autopilot.intervals.get(24, 0) > 0)
+            # A rejected gateway cannot ask: then the autopilot streams unasked (as with SRx_ rates set).
+            streaming = not expect_poses or (autopilot.intervals.get(33, 0) > 0 and
+                                             autopilot.intervals.get(24, 0) > 0)
             if streaming and now >= next_pos:
                 boot_ms = autopilot.boot_ms()
                 if t_start_ms is None:
@@ -268,11 +324,17 @@ def main():
                 autopilot.send("gps_raw_int", boot_ms * 1000, 3, round(lat * 1e7), round(lon * 1e7), round(alt * 1e3),
                                80, 120, 65535, 65535, 14, *((round(alt * 1e3), 800, 1500, 0, 0, 0)
                                                             if args.link == "udp" else ()))
-                autopilot.send("global_position_int", boot_ms, round(lat * 1e7), round(lon * 1e7), round(alt * 1e3),
+                last_position = autopilot.send("global_position_int", boot_ms, round(lat * 1e7), round(lon * 1e7), round(alt * 1e3),
                                round(enu[2] * 1e3), round(vn * 100), round(ve * 100), round(-vu * 100), 65535)
                 sent.append((autopilot.boot_utc_ns + boot_ms * 1_000_000, enu))
                 next_pos = now + 0.1
             time.sleep(0.005)
+        replays = 0
+        if args.signing == "signed" and sent:
+            for _ in range(3):  # the same bytes again: same link id, same timestamp
+                autopilot.send_raw(last_position)
+                replays += 1
+                time.sleep(0.02)
         silent_from = time.time_ns()
         print(f"autopilot: sent {len(sent)} positions; gateway heartbeats {autopilot.gcs_heartbeats}, "
               f"interval requests {autopilot.intervals}, TIMESYNC requests {autopilot.timesync_requests} "
@@ -280,8 +342,8 @@ def main():
         if len(sent) < N_POSITIONS:
             failures.append(f"the gateway never requested the position streams (intervals {autopilot.intervals})")
 
-        # Silence: wait for the LOST sample.
-        deadline = time.monotonic() + 20
+        # Silence: wait for the LOST sample (none comes where no link came up: wait a while for strays).
+        deadline = time.monotonic() + (20 if expect_poses else 2 * HEARTBEAT_TIMEOUT_S)
         while time.monotonic() < deadline and not any(s["link"] == "LOST" for _, s in samples):
             autopilot.receive()
             time.sleep(0.05)
@@ -294,6 +356,44 @@ def main():
                 p.kill()
 
         # --- checks
+        log = open(f"{work}/gateway.log").read()
+        counts = {}
+        summary = re.search(r"MAVLink signing: (\d+) signed frames accepted, (\d+) unsigned accepted, (\d+) unsigned "
+                            r"rejected, (\d+) bad signature, (\d+) replayed", log)
+        if summary:
+            counts = dict(zip(["signed", "unsigned_accepted", "unsigned_rejected", "bad_signature", "replayed"],
+                              map(int, summary.groups())))
+            print(f"gateway signing counts: {counts}; autopilot got {autopilot.gcs_signed} signed gateway frames, "
+                  f"{autopilot.bad_data} rejected", flush=True)
+        elif args.signing != "none":
+            failures.append("the gateway logged no signing summary")
+        if args.signing != "none" and counts:
+            frames = 3 * len(sent)  # GPS_RAW_INT, GLOBAL_POSITION_INT and at least 1 Hz of the rest
+            want = {"signed": ("signed", frames), "accept-unsigned": ("unsigned_accepted", frames),
+                    "wrong-key": ("bad_signature", frames), "require-unsigned": ("unsigned_rejected", frames)}
+            name, at_least = want[args.signing]
+            if counts[name] < at_least * 2 // 3:
+                failures.append(f"gateway counted {counts[name]} {name} frames, expected >= {at_least * 2 // 3}")
+            for other in ("unsigned_rejected", "bad_signature"):
+                if other != name and counts[other] != 0:
+                    failures.append(f"gateway counted {counts[other]} {other} frames, expected 0")
+            if counts["replayed"] != replays:
+                failures.append(f"gateway counted {counts['replayed']} replayed frames, {replays} were replayed")
+            if args.signing == "signed" and autopilot.gcs_signed < 1:
+                failures.append("no signed frame from the gateway verified by the autopilot")
+            kind = {"wrong-key": "bad signature", "require-unsigned": "unsigned"}.get(args.signing)
+            if kind:
+                n_logged = len(re.findall(rf"MAVLink frame rejected: {kind} ", log))
+                if n_logged != 1:
+                    failures.append(f"'{kind}' rejections logged {n_logged} times, expected once")
+        if not expect_poses:
+            if samples:
+                failures.append(f"{len(samples)} DronePose samples published from rejected frames")
+            print(f"poses: {len(samples)} samples (none expected) from {len(sent)} positions sent", flush=True)
+            if failures:
+                print("--- gateway.log")
+                print(log[-3000:])
+            return finish(failures)
         if autopilot.gcs_heartbeats < 1:
             failures.append("no GCS heartbeat from the gateway")
         for msgid, name, max_us in ((33, "GLOBAL_POSITION_INT", 100000), (24, "GPS_RAW_INT", 100000),
@@ -344,15 +444,19 @@ def main():
                   f"(timeout {HEARTBEAT_TIMEOUT_S} s)")
         # Which clock the stamps came from, as the gateway logged it.
         want_source = "timesync" if args.timesync else "system_time"
-        if f"autopilot time from {want_source}" not in open(f"{work}/gateway.log").read():
+        if f"autopilot time from {want_source}" not in log:
             failures.append(f"the gateway never used {want_source} for its time mapping")
         if failures:
             print("--- gateway.log")
-            print(open(f"{work}/gateway.log").read()[-3000:])
+            print(log[-3000:])
     finally:
         for p in procs:
             if p.poll() is None:
                 p.kill()
+    return finish(failures)
+
+
+def finish(failures):
     for f in failures[:20]:
         print("FAIL:", f)
     print("PASS" if not failures else f"{len(failures)} failure(s)")
