@@ -208,7 +208,8 @@ class Gateway {
     auto& logged = reject_logged_[static_cast<size_t>(why)];
     if (logged) return;
     logged = true;
-    spdlog::warn("MAVLink frame rejected: {} (sysid {} compid {} msgid {}{}); further ones only counted", to_string(why),
+    spdlog::warn("MAVLink frame rejected: {} (sysid {} compid {} msgid {}{}); further ones only counted",
+                 to_string(why),
                  static_cast<int>(m.sysid), static_cast<int>(m.compid), static_cast<uint32_t>(m.msgid),
                  (m.incompat_flags & MAVLINK_IFLAG_SIGNED) ? ", link id " + std::to_string(m.signature[0]) : "");
   }

@@ -94,7 +94,9 @@ Signing::Signing(const SigningKey& key, uint8_t link_id, bool require_signed, in
   state_.timestamp = signing_timestamp(unix_ns_now);
 }
 
-void Signing::advance_clock(int64_t unix_ns) { state_.timestamp = std::max(state_.timestamp, signing_timestamp(unix_ns)); }
+void Signing::advance_clock(int64_t unix_ns) {
+  state_.timestamp = std::max(state_.timestamp, signing_timestamp(unix_ns));
+}
 
 void Signing::attach(mavlink_status_t& status) {
   status.signing = &state_;

@@ -29,7 +29,8 @@ SigningKey key(uint8_t seed) {
 
 // One sender: its own status (sequence numbers) and, unless unsigned, its Signing.
 struct Sender {
-  explicit Sender(std::optional<SigningKey> k, uint8_t link_id = 3, int64_t clock_ns = kNow, uint8_t sysid = 1) : sysid(sysid) {
+  explicit Sender(std::optional<SigningKey> k, uint8_t link_id = 3, int64_t clock_ns = kNow, uint8_t sysid = 1)
+      : sysid(sysid) {
     if (k) {
       signing = std::make_shared<Signing>(*k, link_id, false, clock_ns);
       signing->attach(status);
@@ -59,7 +60,8 @@ Received feed(FrameDecoder& d, const std::vector<Bytes>& frames) {
   Received r;
   for (const auto& f : frames) {
     d.feed(
-        f.data(), f.size(), [&](const mavlink_message_t& m) { r.lats.push_back(mavlink_msg_global_position_int_get_lat(&m)); },
+        f.data(), f.size(),
+        [&](const mavlink_message_t& m) { r.lats.push_back(mavlink_msg_global_position_int_get_lat(&m)); },
         [&](SigningReject why, const mavlink_message_t&) { r.rejects.push_back(why); });
   }
   return r;
