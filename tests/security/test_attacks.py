@@ -5,6 +5,8 @@ Runs deploy/pipeline.sh twice with the same seed: a clean mission, then the same
 intruders (tests/security/intruder.cpp) on its DDS domain:
 - a stale writer of an earlier run (kind gateway-mavlink, another run id), started before the
   mission with drone1 armed = true in its transient-local history;
+- a participant of another run with the replay identity (which may write every topic) trying every
+  attack below: only the run id stops it;
 - a participant that forges a FINAL estimate for GD1 at (50, 50), a MissionState DONE 9 s into the
   flight, a drone "ghost" armed, drone1 poses stamped in 2100 and 100,000 ranges for GD1 in 3 s:
   unsecured, one with no uavloc identity (a third-party client) carrying the live run id; secured
@@ -92,6 +94,9 @@ def log_count(wd, service, pattern):
 
 
 def main():
+    # DDS on loopback only, also when run by hand (ctest sets it).
+    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(
+        os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "dds", "loopback.xml")))
     ap = argparse.ArgumentParser()
     ap.add_argument("--mode", choices=["unsecured", "secured"], required=True)
     ap.add_argument("--pipeline", required=True)
@@ -115,11 +120,14 @@ def main():
         if args.mode == "secured":
             stale += ["--security", os.path.join(keys, "bus")]
             intruders = [("stale", stale, True),
+                         ("other-run", base + ["--as", "replay", "--security", os.path.join(keys, "bus"), "--run",
+                                               STALE_RUN, "--attacks", all_attacks], False),
                          ("outsider", base + ["--attacks", all_attacks, "--wait-s", "30"], False),
                          ("no-permission", base + ["--as", "dashboard", "--security", os.path.join(keys, "bus"),
                                                    "--attacks", all_attacks], False)]
         else:
             intruders = [("stale", stale, True),
+                         ("other-run", base + ["--as", "replay", "--run", STALE_RUN, "--attacks", all_attacks], False),
                          ("outsider", base + ["--attacks", all_attacks, "--run", "copy"], False)]
 
         rc0, clean, _ = run_mission(args, work, "clean")
@@ -162,9 +170,16 @@ def main():
         survey, loc = counters(hit, "survey"), counters(hit, "localizer")
         print("survey counters:", {k: v for k, v in survey.items() if "foreign" in k or "other" in k})
         print("localizer counters:", {k: v for k, v in loc.items() if "foreign" in k or "other" in k})
-        # The stale writer of an earlier run: refused by its run id in both modes.
-        if survey.get("other_run_DronePose", 0) < 1:
-            failures.append("survey: other_run_DronePose not counted (the stale writer's armed pose)")
+        # The stale writer and the other run's replay identity: refused by their run id in both modes
+        # (the replay kind may write every topic, so only the run id stops them).
+        for svc, name, least in (("survey", "other_run_DronePose", 22), ("localizer", "other_run_DronePose", 22),
+                                 ("localizer", "other_run_RangeSample", 100000),
+                                 ("localizer", "other_run_MissionState", 1)):
+            got = counters(hit, svc).get(name, 0)
+            if got < least:
+                failures.append(f"{svc}: {name} = {got}, expected >= {least} (the other run's samples)")
+        if "attack estimate: written 1" not in intruder_out(wd, "other-run"):
+            failures.append("the other run's intruder did not write its estimate (test broken?)")
         if log_count(wd, "survey", r"ignoring samples of run " + STALE_RUN) != 1:
             failures.append("survey: the stale run was not logged exactly once")
         if args.mode == "unsecured":

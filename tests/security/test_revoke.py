@@ -25,6 +25,9 @@ def sees_mission(intruder, domain, kind, bus, wait_s):
 
 
 def main():
+    # DDS on loopback only, also when run by hand (ctest sets it).
+    os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.abspath(
+        os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "dds", "loopback.xml")))
     ap = argparse.ArgumentParser()
     ap.add_argument("--certs", required=True)
     ap.add_argument("--bin", required=True)
