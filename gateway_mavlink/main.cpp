@@ -88,6 +88,7 @@ class Gateway {
                                   std::to_string(heartbeat_timeout_s_) + ")");
     }
     link_ = mav::open_transport(endpoint_);
+    datagrams_ = endpoint_.transport == mav::Transport::kUdpIn || endpoint_.transport == mav::Transport::kUdpOut;
     spdlog::info("MAVLink link {} for drone '{}' (heartbeat timeout {:.1f} s, HOME from {})", endpoint_.str(),
                  drone_id_, heartbeat_timeout_s_, home_from_autopilot_ ? "the autopilot" : "the config");
   }
@@ -98,6 +99,8 @@ class Gateway {
     auto& c_bytes = svc_.health().counter("bytes");
     auto& c_frames = svc_.health().counter("frames");
     auto& c_crc = svc_.health().counter("crc_errors");
+    auto& c_resyncs = svc_.health().counter("resyncs");
+    auto& c_truncated = svc_.health().counter("truncated_datagrams");
     auto& c_drops = svc_.health().counter("drops");
     auto& c_poses = svc_.health().counter("poses");
     auto& c_other = svc_.health().counter("other_systems");
@@ -123,9 +126,14 @@ class Gateway {
       const int64_t arrival = SystemClock::instance().now_ns();
       if (signing_) signing_->advance_clock(arrival);
       if (n > 0) {
-        decoder_.feed(
-            buf, n, [&](const mavlink_message_t& m) { on_frame(m, arrival); },
-            [&](mav::SigningReject why, const mavlink_message_t& m) { on_rejected(why, m); });
+        const auto frame = [&](const mavlink_message_t& m) { on_frame(m, arrival); };
+        const auto reject = [&](mav::SigningReject why, const mavlink_message_t& m) { on_rejected(why, m); };
+        // One read is one datagram on UDP: a frame never spans two there.
+        if (datagrams_) {
+          decoder_.feed_datagram(buf, n, frame, reject);
+        } else {
+          decoder_.feed(buf, n, frame, reject);
+        }
         if (decoder_.stats().unsigned_accepted > 0 && !unsigned_logged_) {
           unsigned_logged_ = true;
           spdlog::warn("unsigned MAVLink frames accepted (no --require-signing): counted in unsigned_accepted");
@@ -154,6 +162,8 @@ class Gateway {
       c_bytes = d.bytes;
       c_frames = d.frames;
       c_crc = d.crc_errors;
+      c_resyncs = d.resyncs;
+      c_truncated = d.truncated;
       c_drops = d.dropped;
       c_poses = published_;
       c_other = tracker_.stats().other_systems;
@@ -303,6 +313,7 @@ class Gateway {
   mav::Endpoint endpoint_;
   std::string drone_id_;
   std::unique_ptr<mav::ByteLink> link_;
+  bool datagrams_ = false;  // UDP: each read is one datagram
   geo::EnuFrame home_;  // the config's HOME: the mission origin
   double heartbeat_timeout_s_;
   bool home_from_autopilot_;

@@ -22,3 +22,9 @@ add_test(NAME interop_mavlink_signing_require_unsigned
   COMMAND ${_interop} --link udp --domain 56 --port 14756 --signing require-unsigned)
 set_tests_properties(interop_mavlink_signed interop_mavlink_signing_accept_unsigned interop_mavlink_signing_wrong_key
   interop_mavlink_signing_require_unsigned PROPERTIES LABELS interop TIMEOUT 120 ENVIRONMENT "${UAVLOC_TEST_ENV}")
+
+# Garbage with start bytes between good frames (issue 15): every position still arrives.
+add_test(NAME interop_mavlink_udp_garbage COMMAND ${_interop} --link udp --domain 57 --port 14757 --garbage)
+add_test(NAME interop_mavlink_serial_garbage COMMAND ${_interop} --link serial --domain 58 --garbage)
+set_tests_properties(interop_mavlink_udp_garbage interop_mavlink_serial_garbage PROPERTIES
+  LABELS interop TIMEOUT 120 ENVIRONMENT "${UAVLOC_TEST_ENV}")

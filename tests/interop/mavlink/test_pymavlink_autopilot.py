@@ -31,6 +31,10 @@ digits, the autopilot's raw through pymavlink's setup_signing):
 The gateway's counts are read from the signing summary it logs at exit (the ServiceHealth counters'
 values).
 
+--garbage: 20 bytes of garbage holding a MAVLink 1 start byte and a length of 240 before every 5th
+position (its own datagram over UDP, inside the byte stream over the pty): every position must
+still arrive (the decoder starts afresh per datagram and re-scans after a false start).
+
 --link udp: mavutil.mavlink_connection('udpout:127.0.0.1:PORT'), MAVLink 2.
 --link serial: a pty pair from socat; the gateway opens one end as serial://PTY:115200, pymavlink's
 MAVLink codec runs on the other, mixing v1 (HEARTBEAT, GLOBAL_POSITION_INT) and v2 frames.
@@ -233,6 +237,9 @@ def main():
     ap.add_argument("--timesync", action="store_true", help="answer TIMESYNC requests")
     ap.add_argument("--signing", choices=["none", "signed", "accept-unsigned", "wrong-key", "require-unsigned"],
                     default="none", help="MAVLink 2 signing case (UDP only; see above)")
+    ap.add_argument("--garbage", action="store_true",
+                    help="a false start (garbage with a start byte) before every 5th position; every position "
+                         "must still arrive")
     args = ap.parse_args()
     if args.signing != "none" and args.link != "udp":
         ap.error("--signing needs --link udp")
@@ -298,6 +305,7 @@ def main():
 
         autopilot = Autopilot(args.link, ap_target, args.timesync, ap_key)
         sent = []  # (stamp UTC ns, enu)
+        garbage_sent = 0
         deadline = time.monotonic() + 60
         next_1hz = 0.0
         next_pos = 0.0
@@ -324,6 +332,11 @@ def main():
                 autopilot.send("gps_raw_int", boot_ms * 1000, 3, round(lat * 1e7), round(lon * 1e7), round(alt * 1e3),
                                80, 120, 65535, 65535, 14, *((round(alt * 1e3), 800, 1500, 0, 0, 0)
                                                             if args.link == "udp" else ()))
+                if args.garbage and len(sent) % 5 == 0:
+                    # The false start of issue 15: a MAVLink 1 start byte whose length (0xF0) claims
+                    # the next 240 bytes; over UDP its own datagram, over the pty inside the stream.
+                    autopilot.send_raw(bytes([0x01, 0x02, 0xFE, 0xF0]) + bytes(range(0x30, 0x40)))
+                    garbage_sent += 1
                 last_position = autopilot.send("global_position_int", boot_ms, round(lat * 1e7), round(lon * 1e7), round(alt * 1e3),
                                round(enu[2] * 1e3), round(vn * 100), round(ve * 100), round(-vu * 100), 65535)
                 sent.append((autopilot.boot_utc_ns + boot_ms * 1_000_000, enu))
@@ -432,6 +445,11 @@ def main():
               f"worst ENU error {worst_enu * 1000:.2f} mm, worst stamp error {worst_dt / 1e6:.3f} ms", flush=True)
         if matched < 0.9 * len(sent):
             failures.append(f"only {matched} of {len(sent)} positions arrived as usable poses")
+        if args.garbage:
+            print(f"garbage: {garbage_sent} false starts sent between the positions", flush=True)
+            if matched < len(sent) - 1:
+                failures.append(f"with garbage between frames {matched} of {len(sent)} positions arrived: the "
+                                "decoder lost good frames behind a false start")
         lost = [s for arr, s in samples if s["link"] == "LOST"]
         if not lost:
             failures.append("no LOST sample after the autopilot went silent")

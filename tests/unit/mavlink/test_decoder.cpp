@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "uavloc/mavlink/decoder.hpp"
 
@@ -131,6 +132,81 @@ TEST(Decoder, SequenceGapsCountAsDrops) {
   decode(d, s, 64);
   EXPECT_EQ(d.stats().frames, 8u);
   EXPECT_EQ(d.stats().dropped, 2u);
+}
+
+}  // namespace
+}  // namespace uavloc::mav
+
+// Issue 15: a start byte in garbage must not swallow the good frames after it.
+namespace uavloc::mav {
+namespace {
+
+// The issue's probe: 20 bytes of garbage holding a MAVLink 1 start byte whose length field (0xF0)
+// claims the next 240 bytes.
+std::vector<uint8_t> false_start() {
+  std::vector<uint8_t> g{0x01, 0x02, 0xFE, 0xF0};
+  for (uint8_t i = 0; g.size() < 20; ++i) g.push_back(static_cast<uint8_t>(0x30 + i));
+  return g;
+}
+
+TEST(DecoderResync, AStreamRescansAfterAFalseStartAndLosesNoGoodFrame) {
+  std::vector<uint8_t> s = false_start();
+  for (int i = 0; i < 7; ++i) append(s, position(431107000 + i));
+  // A v2 false start too (0xFD with a plausible header), then more frames.
+  append(s, {0xFD, 0x09, 0x00, 0x00, 0x07});
+  for (int i = 7; i < 10; ++i) append(s, position(431107000 + i));
+  for (size_t chunk : {size_t{1}, size_t{5}, size_t{64}, size_t{4096}}) {
+    FrameDecoder d;
+    const auto msgs = decode(d, s, chunk);
+    ASSERT_EQ(msgs.size(), 10u) << "chunk " << chunk;
+    for (int i = 0; i < 10; ++i) EXPECT_EQ(mavlink_msg_global_position_int_get_lat(&msgs[i]), 431107000 + i);
+    EXPECT_GE(d.stats().resyncs, 1u);
+  }
+}
+
+TEST(DecoderResync, EveryDatagramStartsAFreshParse) {
+  // Over UDP the garbage is its own datagram; without the reset its false start would take the
+  // next datagrams' frames as payload.
+  std::vector<std::vector<uint8_t>> datagrams{false_start()};
+  for (int i = 0; i < 7; ++i) datagrams.push_back(position(431107000 + i));
+  // A datagram with a frame cut short, then one with two whole frames.
+  auto cut = position(1);
+  cut.resize(cut.size() / 2);
+  datagrams.push_back(cut);
+  auto two = position(431107007);
+  append(two, position(431107008));
+  datagrams.push_back(two);
+  FrameDecoder d;
+  std::vector<mavlink_message_t> out;
+  for (const auto& g : datagrams)
+    d.feed_datagram(g.data(), g.size(), [&](const mavlink_message_t& m) { out.push_back(m); });
+  ASSERT_EQ(out.size(), 9u);
+  for (int i = 0; i < 9; ++i) EXPECT_EQ(mavlink_msg_global_position_int_get_lat(&out[i]), 431107000 + i);
+  EXPECT_GE(d.stats().truncated, 2u);  // the false start's datagram and the cut frame
+}
+
+TEST(DecoderResync, RandomGarbageWithStartBytesBetweenFramesLosesNone) {
+  std::mt19937 rng(15);
+  std::vector<uint8_t> s;
+  const int frames = 300;
+  for (int i = 0; i < frames; ++i) {
+    const int junk = static_cast<int>(rng() % 40);
+    for (int j = 0; j < junk; ++j) {
+      const uint32_t r = rng();
+      s.push_back(r % 5 == 0 ? (r % 2 ? 0xFE : 0xFD) : static_cast<uint8_t>(r >> 8));
+    }
+    append(s, position(431107000 + i));
+  }
+  // The stream goes on: a false start near the end may still wait for its declared length (up to
+  // 280 bytes) before its bad CRC sends the decoder back over what it held.
+  s.insert(s.end(), 300, 0x00);
+  FrameDecoder d;
+  std::set<int32_t> lats;
+  for (const auto& m : decode(d, s, 17))
+    if (m.msgid == MAVLINK_MSG_ID_GLOBAL_POSITION_INT) lats.insert(mavlink_msg_global_position_int_get_lat(&m));
+  int found = 0;
+  for (int i = 0; i < frames; ++i) found += lats.count(431107000 + i);
+  EXPECT_EQ(found, frames);
 }
 
 }  // namespace

@@ -3,8 +3,11 @@
 // (mavlink_frame_char_buffer with our own buffers: no global channel state, one decoder per link).
 //
 // Guarantees: never crashes on any input; frames with a bad CRC (which includes unknown message
-// ids, whose CRC_EXTRA is unknown), and bytes between frames are counted and skipped; parsing
-// resynchronises at the next start byte. With a Signing (signing.hpp) every signed frame is
+// ids, whose CRC_EXTRA is unknown), and bytes between frames are counted and skipped. No good
+// frame is lost behind garbage: a false start (a start byte in garbage, whose length field then
+// swallows the frames after it, found out by a bad CRC or a header error) is re-scanned from the
+// byte after it, as pymavlink does; on a datagram link (feed_datagram: UDP) every datagram starts
+// a fresh parse, since a frame never spans datagrams there. With a Signing (signing.hpp) every signed frame is
 // verified and frames failing it are counted by reason, passed to the reject handler and not to
 // the frame handler; unsigned frames are accepted and counted, or rejected when the Signing
 // requires signatures. Without one, signatures are ignored (signed frames are accepted unchecked).
@@ -14,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <unordered_map>
+#include <vector>
 
 #include "uavloc/mavlink/mavlink.hpp"
 #include "uavloc/mavlink/signing.hpp"
@@ -27,6 +31,8 @@ struct DecoderStats {
   uint64_t frames_v2 = 0;
   uint64_t crc_errors = 0;  // bad CRC or unknown message id
   uint64_t dropped = 0;     // frames lost according to the sender's sequence numbers
+  uint64_t resyncs = 0;     // false starts re-scanned from the byte after them
+  uint64_t truncated = 0;   // datagrams that ended inside a frame
   // Signing (all 0 without a Signing but signed_frames, which counts signed frames accepted).
   uint64_t signed_frames = 0;
   uint64_t unsigned_accepted = 0;   // with a key but not requiring signatures
@@ -47,11 +53,20 @@ class FrameDecoder {
   // Verifies with `signing` (shared with whatever signs our outgoing frames: one signing clock).
   explicit FrameDecoder(std::shared_ptr<Signing> signing);
 
+  // A byte stream (serial, TCP): frames may span calls.
   void feed(const uint8_t* data, size_t n, const Handler& on_frame, const RejectHandler& on_reject = {});
+  // One datagram (UDP): a frame left incomplete at its end is garbage; the next one starts afresh.
+  void feed_datagram(const uint8_t* data, size_t n, const Handler& on_frame, const RejectHandler& on_reject = {});
   const DecoderStats& stats() const { return stats_; }
 
  private:
   void on_signing_reject(const mavlink_message_t& msg, const RejectHandler& on_reject);
+  void parse(uint8_t c, const Handler& on_frame, const RejectHandler& on_reject);
+  void on_good_frame(const mavlink_message_t& msg, const Handler& on_frame);
+  bool idle() const { return status_.parse_state <= MAVLINK_PARSE_STATE_IDLE; }
+  void reset_parser();
+  // The bytes of the frame being parsed, from its start byte: re-scanned after a false start.
+  std::vector<uint8_t> pending_;
 
   mavlink_message_t rx_{};
   mavlink_status_t status_{};
