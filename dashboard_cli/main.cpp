@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <cerrno>
@@ -465,13 +467,13 @@ int main(int argc, char** argv) {
                    "prints progress to stderr every 2 s");
   until_opt->excludes(once_opt);
   app.add_option("--settle", opt.settle_s, "With --once: seconds to wait before the snapshot")
-      ->check(CLI::Range(0.0, 3600.0))
+      ->check(uavloc::cli::range(0, 3600))
       ->capture_default_str()
       ->needs(once_opt);
   app.add_option("--timeout", opt.timeout_s,
                  "With --until-complete: give up after this many seconds (table printed, report "
                  "written with \"complete\": false, exit status 2)")
-      ->check(CLI::Range(0.001, 1e7))
+      ->check(uavloc::cli::range(0.001, 1e7))
       ->capture_default_str()
       ->needs(until_opt);
   app.add_option("--json", opt.json_path,

@@ -11,6 +11,8 @@
 // Threads: the I/O thread owns the link, decoder and tracker; the service loop only publishes
 // health (thread-safe counters).
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <array>
@@ -345,10 +347,10 @@ int main(int argc, char** argv) {
                  "serial://DEVICE:BAUD (reopens after unplug) (default: config drone.mavlink_url)");
   app.add_option("--drone", o.drone, "Drone id in DronePose (default: the config's first drone)");
   app.add_option("--sysid", o.sysid, "Autopilot system id to follow (default: config, 0 = first autopilot heard)")
-      ->check(CLI::Range(0, 255));
+      ->check(uavloc::cli::range(0, 255));
   app.add_option("--heartbeat-timeout", o.heartbeat_timeout_s,
                  "Seconds without heartbeat before the link is lost (default: config drone.heartbeat_timeout_s, 3)")
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   app.add_flag("--home-from-autopilot", o.home_from_autopilot,
                "ENU origin = the autopilot's HOME_POSITION (default: config drone.home_from_autopilot, else "
                "station.home)");
@@ -359,7 +361,7 @@ int main(int argc, char** argv) {
                "Reject unsigned frames (MAVLink 1 included); needs a key (default: config "
                "drone.mavlink_require_signing; without it unsigned frames are accepted and counted)");
   app.add_option("--signing-link-id", o.signing_link_id, "Link id in the signatures we send (default 0)")
-      ->check(CLI::Range(0, 255));
+      ->check(uavloc::cli::range(0, 255));
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, "gateway-mavlink");
   return run_main("gateway-mavlink", [&] {

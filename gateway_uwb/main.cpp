@@ -5,6 +5,8 @@
 // are thread-safe); the main thread runs the Service loop (health, signals) and mirrors the
 // device counters into ServiceHealth.
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -239,11 +241,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"tlv", "shell", "lines", "auto"}));
   app.add_option("--poll-hz", o.poll_hz,
                  "TLV mode: dwm_loc_get requests per second (default: the config's drone.uwb_poll_hz, 20)")
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(uavloc::cli::range(0.1, 1000));
   app.add_option("--max-distance-m", o.max_distance_m,
                  "Distances above this are rejected, counted in 'rejected' (default: the config's "
                  "drone.uwb_max_range_m, 100)")
-      ->check(CLI::Range(0.1, 10000.0));
+      ->check(uavloc::cli::range(0.1, 10000));
   app.add_flag("--allow-unknown", o.allow_unknown,
                "Publish ranges from addresses that are no configured GD, as gd_id \"uwb-<addr>\" "
                "(default: the config's drone.uwb_allow_unknown)");
@@ -251,11 +253,11 @@ int main(int argc, char** argv) {
                  "Pipeline latency subtracted from arrival stamps (default: the config's "
                  "drone.uwb_latency_ms when set, else the mode's measured default, e.g. 37 ms for tlv "
                  "at 20 Hz and 16 ms for shell at 115200 baud)")
-      ->check(CLI::Range(0.0, 10000.0));
+      ->check(uavloc::cli::range(0, 10000));
   app.add_option("--epoch-hz", o.epoch_hz,
                  "PANS epoch rate in station time, for the epoch clock: the tag's update rate, x the "
                  "simulator's --speed (default: the config's drone.uwb_epoch_hz, 10)")
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(uavloc::cli::range(0.1, 1000));
   app.add_option("--epoch-clock", o.epoch_clock,
                  "'on': once locked onto the periodic PANS epochs, stamp ranges on the recovered "
                  "grid; 'off': arrival (shell, lines) or poll-bracket (tlv) stamps (default: the "

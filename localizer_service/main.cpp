@@ -7,6 +7,8 @@
 // --run-id): samples of other runs and of writers the access table does not allow are refused,
 // counted and logged once (admission.hpp); samples that come before the run is known wait for it.
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -343,7 +345,7 @@ int main(int argc, char** argv) {
                  "Extra latency subtracted from RangeSample stamps before the pose lookup (the "
                  "gateway already subtracts drone.uwb_latency_ms). Default: "
                  "localizer.range_latency_ms (0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--shard", opt.shard,
                  "k/N: localize only the GDs whose stable hash (FNV-1a of gd_id) is k mod N, "
                  "0 <= k < N; N localizers with 0/N .. N-1/N cover every GD exactly once")
@@ -357,11 +359,11 @@ int main(int argc, char** argv) {
                  "X behind uavloc-field-sim --speed X. The GPS drift model's correlation time and "
                  "knot spacing (localizer.drift_*) are in flight seconds and divided by it")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   app.add_option("--pending-timeout-s", opt.params.pending_timeout_s,
                  "How long a range newer than the drone's newest pose waits for a pose before it "
                  "is rejected (rejected_no_pose)")
-      ->check(CLI::PositiveNumber)
+      ->check(uavloc::cli::positive())
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   return uavloc::run_main(kKind, [&] { return run(common, opt, shutdown); });

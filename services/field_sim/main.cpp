@@ -18,6 +18,8 @@
 // the seed in event order. Wall-clock pacing (--speed) only decides when an event is sent, so the
 // sent data are the same for a seed at any speed.
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <poll.h>
@@ -470,9 +472,11 @@ int main(int argc, char** argv) {
       "--drones N --drone-index I. --static-experiment prints the paper's Fig. 8 table and exits."};
   Options o;
   add_common_options(app, o.common);
-  app.add_option("--seed", o.seed, "Random seed of the error model")->capture_default_str();
+  app.add_option("--seed", o.seed, "Random seed of the error model")
+      ->check(uavloc::cli::non_negative())
+      ->capture_default_str();
   app.add_option("--speed", o.speed, "Time acceleration (2 = twice real time)")
-      ->check(CLI::Range(0.01, 100.0))
+      ->check(uavloc::cli::range(0.01, 100))
       ->capture_default_str();
   app.add_option("--mavlink-url", o.mavlink_url,
                  "Where the autopilot sends: udpout://HOST:PORT (default: the config's gateway udpin address)");
@@ -487,9 +491,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "tlv", "shell"}))
       ->capture_default_str();
   app.add_option("--altitude", o.altitude_m, "Flight altitude h above the GDs in metres (default: config)")
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   app.add_option("--start-timeout", o.start_timeout_s, "Seconds to wait for both gateways before giving up")
-      ->check(CLI::PositiveNumber)
+      ->check(uavloc::cli::positive())
       ->capture_default_str();
   app.add_flag("--no-noise", o.no_noise, "Exact measurements (eps_s = gamma_d = gamma_h = 0; same as --noise none)");
   // Error sources (defaults: the config's `simulation` settings, else the paper's).
@@ -502,43 +506,43 @@ int main(int argc, char** argv) {
   app.add_flag("--no-gps-error", o.no_gps_error, "Switch off the GPS rolling error");
   app.add_flag("--no-baro-error", o.no_baro_error, "Switch off the barometric altitude error");
   app.add_option("--gps-tau", o.gps_tau_s, "GPS Gauss-Markov correlation time in s (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   app.add_option("--baro-tau", o.baro_tau_s, "Barometer Gauss-Markov correlation time in s (default 10)")
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   app.add_option("--environment", o.environment,
                  "A2G environment for P(LoS): open (always LoS), sub-urban (default), urban, dense, high-rise")
       ->check(CLI::IsMember({"open", "sub-urban", "suburban", "urban", "dense", "high-rise", "highrise"}));
   app.add_option("--nlos-bias", o.nlos_bias_m, "Mean of the exponential NLoS range bias in m (default 0.3)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--dropout", o.dropout, "Probability that a range is lost (default 0)")->check(CLI::Range(0.0, 1.0));
+      ->check(uavloc::cli::non_negative());
+  app.add_option("--dropout", o.dropout, "Probability that a range is lost (default 0)")->check(uavloc::cli::range(0, 1.0));
   app.add_option("--pans-max-anchors", o.pans_max_anchors, "Anchors ranged per PANS epoch (default 4)")
-      ->check(CLI::Range(1u, 16u));
-  app.add_option("--epoch-hz", o.epoch_hz, "PANS epoch rate in Hz (default 10)")->check(CLI::Range(0.1, 100.0));
+      ->check(uavloc::cli::range(1, 16));
+  app.add_option("--epoch-hz", o.epoch_hz, "PANS epoch rate in Hz (default 10)")->check(uavloc::cli::range(0.1, 100));
   app.add_option("--uart-latency-ms", o.uart_latency_ms, "Delay of each epoch's line on the UART (default 0)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--link-loss-start", o.link_loss_start_s, "MAVLink goes silent at this flight time in s")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--link-loss-duration", o.link_loss_duration_s, "... for this many seconds (default 0: never)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--drones", o.drones, "Drones splitting the area's scans, one process each (default 1)")
-      ->check(CLI::Range(1u, 16u));
+      ->check(uavloc::cli::range(1, 16));
   // The mismatch suite (issue 12; config simulation fields 16-26, which document them).
   app.add_option("--gps-walk", o.gps_walk,
                  "random-walk: per-axis sigma after t s = this x sqrt(t), m/sqrt(s) (default: from gamma_d)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--gps-bias", o.gps_bias, "random-walk: constant bias magnitude in m (default gamma_d / 2)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--gps-steps", o.gps_steps, "steps: number of jumps in flight (default 1)");
-  app.add_option("--gps-step", o.gps_step, "steps: largest jump in m (default 1)")->check(CLI::NonNegativeNumber);
+  app.add_option("--gps-step", o.gps_step, "steps: largest jump in m (default 1)")->check(uavloc::cli::non_negative());
   app.add_option("--gps-white-fraction", o.gps_white_fraction, "mixture: white share of the GPS variance (0.5)")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(uavloc::cli::range(0, 1.0));
   app.add_option("--anchor-bias", o.anchor_bias, "Per-GD constant range offset, uniform within +- this (m)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--range-scale", o.range_scale, "Range scale error: measured = true x (1 + this) + ...");
   app.add_option("--launch-east", o.launch_east, "Launch point east of HOME in m (default 0)");
   app.add_option("--launch-north", o.launch_north, "Launch point north of HOME in m (default 0)");
   app.add_option("--ground-dwell", o.ground_dwell, "Seconds on the ground before takeoff and after landing")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_flag("--autopilot-home-at-launch", o.autopilot_home_at_launch,
                "The autopilot's HOME_POSITION is the launch point (default: the config's HOME)");
   app.add_option("--drone-index", o.drone_index,
@@ -550,10 +554,10 @@ int main(int argc, char** argv) {
   app.add_flag("--static-experiment", o.static_experiment,
                "Run the paper's static pole experiments (Fig. 8) at --altitude and print the table; no network");
   app.add_option("--static-d", o.static_d_m, "Ground distances d of the static experiment in m")
-      ->check(CLI::PositiveNumber)
+      ->check(uavloc::cli::positive())
       ->capture_default_str();
   app.add_option("--static-samples", o.static_samples, "Slant measurements per static point")
-      ->check(CLI::Range(1, 10000000))
+      ->check(uavloc::cli::range(1, 10000000))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.common.log_level, "field-sim");

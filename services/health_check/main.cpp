@@ -3,6 +3,8 @@
 // for scripts that wait for a service. Matches services by kind and, by default, by this host's
 // name, so in a container it checks the container's own service.
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -42,7 +44,7 @@ int main(int argc, char** argv) {
   app.add_flag("--any-host", any_host, "Match the kind on any host");
   app.add_flag("--allow-degraded", allow_degraded, "Count DEGRADED (e.g. a gateway waiting for its device) as healthy");
   app.add_option("--timeout", timeout_s, "Seconds to wait for the service's health")
-      ->check(CLI::PositiveNumber)
+      ->check(uavloc::cli::positive())
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (host.empty()) {

@@ -2,6 +2,8 @@
 // QGroundControl `.plan` (JSON) and a QGC WPL 110 `.waypoints` file — from the same config and
 // path code uavloc-field-sim flies, so the simulated and the flown path are the same.
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <fstream>
@@ -43,10 +45,10 @@ int main(int argc, char** argv) {
   app.add_option("-o,--out", o.out_prefix, "Output path prefix: writes PREFIX.plan and PREFIX.waypoints")
       ->capture_default_str();
   app.add_option("--altitude", o.altitude_m, "Flight altitude h above the GDs in metres (default: config)")
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   app.add_option("--drones", o.drones, "Drones splitting the area (default: config simulation.drones, 1)")
-      ->check(CLI::Range(1u, 16u));
-  app.add_option("--drone-index", o.drone_index, "Write only this drone's plan (0-based)")->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::range(1, 16));
+  app.add_option("--drone-index", o.drone_index, "Write only this drone's plan (0-based)")->check(uavloc::cli::non_negative());
   CLI11_PARSE(app, argc, argv);
   setup_logging(o.log_level, "plan");
   return run_main("plan", [&] {

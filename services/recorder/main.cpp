@@ -16,6 +16,8 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
+#include "uavloc/runtime/cli_checks.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -234,10 +236,10 @@ int main(int argc, char** argv) {
          "--stop-after-done", opt.stop_after_done_s,
          "Stop S seconds after MissionState reaches DONE (the localizer publishes its finals "
          "localizer.final_grace_s after DONE): a scripted mission's recording ends by itself")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   app.add_option("--flush-interval-s", opt.flush_interval_s,
                  "Hand buffered records to the kernel this often: what a crash (SIGKILL) can lose")
-      ->check(CLI::Range(0.01, 10.0))
+      ->check(uavloc::cli::range(0.01, 10))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   return run_main(kKind, [&] { return run(common, opt, shutdown, argc, argv); });

@@ -11,6 +11,8 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "uavloc/runtime/cli_checks.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -238,7 +240,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", opt.json, "With --info: one JSON object on stdout, for scripts")
       ->needs(info_flag);
   auto* speed = app.add_option("--speed", opt.speed, "Pace: recorded time / X (2 = twice as fast)")
-                    ->check(CLI::PositiveNumber)
+                    ->check(uavloc::cli::positive())
                     ->capture_default_str();
   app.add_flag("--fast", opt.fast, "As fast as DDS flow control allows (ignores the recorded pace)")
       ->excludes(speed);
@@ -258,16 +260,16 @@ int main(int argc, char** argv) {
          "most --wait-timeout seconds, then go on with a warning): exclude topics nobody reads")
       ->capture_default_str();
   app.add_option("--wait-timeout", opt.wait_timeout_s, "Seconds --wait-readers waits at most")
-      ->check(CLI::NonNegativeNumber)
+      ->check(uavloc::cli::non_negative())
       ->capture_default_str();
   app.add_option("--linger", opt.linger_s,
                  "After the last record keep the writers S seconds, so that late readers still get "
                  "the transient-local history")
-      ->check(CLI::NonNegativeNumber)
+      ->check(uavloc::cli::non_negative())
       ->capture_default_str();
   app.add_option("--progress-interval", opt.progress_s,
                  "Seconds between progress lines on stderr (0: none)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(uavloc::cli::non_negative())
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (opt.info) {

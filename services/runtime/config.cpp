@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 namespace uavloc::config {
 namespace {
@@ -67,8 +68,73 @@ class Validator {
     return f ? t->GetTreeForNested(f, f->is_repeated() ? std::max(index, 0) : -1) : nullptr;
   }
 
+  // Every number set anywhere in the config finite, every string printable UTF-8 (a NaN compares
+  // false with everything, so the range checks below alone would let it through).
+  void check_values(const pb::Message& msg, const pb::TextFormat::ParseInfoTree* t, const std::string& path) const {
+    const pb::Reflection* r = msg.GetReflection();
+    std::vector<const pb::FieldDescriptor*> fields;
+    r->ListFields(msg, &fields);
+    for (const pb::FieldDescriptor* f : fields) {
+      const int n = f->is_repeated() ? r->FieldSize(msg, f) : 1;
+      for (int i = 0; i < n; ++i) {
+        const int idx = f->is_repeated() ? i : -1;
+        const char* name = f->name().c_str();
+        switch (f->cpp_type()) {
+          case pb::FieldDescriptor::CPPTYPE_DOUBLE: {
+            const double v = f->is_repeated() ? r->GetRepeatedDouble(msg, f, i) : r->GetDouble(msg, f);
+            if (!std::isfinite(v)) fail(msg, t, path, name, "must be a finite number", idx);
+            break;
+          }
+          case pb::FieldDescriptor::CPPTYPE_FLOAT: {
+            const float v = f->is_repeated() ? r->GetRepeatedFloat(msg, f, i) : r->GetFloat(msg, f);
+            if (!std::isfinite(v)) fail(msg, t, path, name, "must be a finite number", idx);
+            break;
+          }
+          case pb::FieldDescriptor::CPPTYPE_STRING: {
+            std::string scratch;
+            const std::string& v =
+                f->is_repeated() ? r->GetRepeatedStringReference(msg, f, i, &scratch) : r->GetStringReference(msg, f, &scratch);
+            if (!printable_utf8(v)) fail(msg, t, path, name, "must be printable UTF-8 text (no control characters)", idx);
+            break;
+          }
+          case pb::FieldDescriptor::CPPTYPE_MESSAGE: {
+            const pb::Message& sub = f->is_repeated() ? r->GetRepeatedMessage(msg, f, i) : r->GetMessage(msg, f);
+            const auto* st = t ? t->GetTreeForNested(f, f->is_repeated() ? i : -1) : nullptr;
+            std::string sub_path = (path.empty() ? "" : path + ".") + f->name();
+            if (idx >= 0) sub_path += "[" + std::to_string(idx) + "]";
+            check_values(sub, st, sub_path);
+            break;
+          }
+          default: break;
+        }
+      }
+    }
+  }
+
+  static bool printable_utf8(const std::string& s) {
+    for (size_t i = 0; i < s.size();) {
+      const auto c = static_cast<unsigned char>(s[i]);
+      size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+      if (len == 0 || i + len > s.size()) return false;
+      if (len == 1 && (c < 0x20 || c == 0x7F)) return false;
+      uint32_t cp = len == 1 ? c : c & (0x7F >> len);
+      for (size_t k = 1; k < len; ++k) {
+        const auto cc = static_cast<unsigned char>(s[i + k]);
+        if ((cc >> 6) != 0x2) return false;
+        cp = cp << 6 | (cc & 0x3F);
+      }
+      // Overlong forms, surrogates, beyond U+10FFFF.
+      if ((len == 2 && cp < 0x80) || (len == 3 && cp < 0x800) || (len == 4 && cp < 0x10000) ||
+          (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF)
+        return false;
+      i += len;
+    }
+    return true;
+  }
+
   void run(StationConfig& c) const {
     const auto* root = &tree_;
+    check_values(c, root, "");
     if (!c.has_home()) fail(c, root, "", "home", "required (HOME: lat_deg, lon_deg, alt_m)");
     const auto& home = c.home();
     const auto* th = nested(root, c, "home");

@@ -1,6 +1,8 @@
 #include "uavloc/runtime/service.hpp"
 
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <dlfcn.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -22,7 +24,7 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id (default: the config's dds.domain_id)")
-      ->check(CLI::Range(0, 232));
+      ->check(uavloc::cli::range(0, 232));
   app.add_option("--service-id", o.service_id,
                  "Id in ServiceHealth (default: <kind>@<host>:<pid>)");
   app.add_option("--run-id", o.run_id,

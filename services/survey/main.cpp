@@ -8,6 +8,8 @@
 // UAVLOC_RUN_ID fixes it: set it to restart a survey within the same run); poses are admitted only
 // from the gateway-mavlink (or replay) writers of this run (admission.hpp).
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <map>
@@ -126,7 +128,7 @@ int main(int argc, char** argv) {
   double altitude_m = 0;
   add_common_options(app, common);
   app.add_option("--altitude", altitude_m, "Flight altitude h above the GDs in metres (default: config)")
-      ->check(CLI::PositiveNumber);
+      ->check(uavloc::cli::positive());
   CLI11_PARSE(app, argc, argv);
   setup_logging(common.log_level, "survey");
   return run_main("survey", [&] {

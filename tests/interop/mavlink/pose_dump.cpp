@@ -3,6 +3,8 @@
 // The first line is {"event":"ready"} once the reader exists (DronePose is transient-local, so
 // samples published before that are delivered too, up to the topic's history depth).
 #include <CLI/CLI.hpp>
+
+#include "uavloc/runtime/cli_checks.hpp"
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -37,9 +39,9 @@ int main(int argc, char** argv) {
   CLI::App app{"uavloc-test-pose-dump: prints DronePose samples as JSON lines (a test helper)."};
   int domain = 0;
   double duration_s = 0;
-  app.add_option("--domain", domain, "DDS domain id")->required()->check(CLI::Range(0, 232));
+  app.add_option("--domain", domain, "DDS domain id")->required()->check(uavloc::cli::range(0, 232));
   app.add_option("--duration-s", duration_s, "Stop after this many seconds (0: until SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(uavloc::cli::non_negative());
   CLI11_PARSE(app, argc, argv);
   uavloc::setup_logging("warn", "pose-dump");  // logs on stderr: stdout is the JSON stream
   return uavloc::run_main("pose-dump", [&] {

@@ -93,6 +93,33 @@ TEST(Config, BadValuesAreRejectedWithTheirField) {
             std::string::npos);
 }
 
+// Issue 15: NaN and infinities anywhere, and strings that are not printable UTF-8, are errors
+// naming file, line and field (a NaN passes every range check by comparing false).
+TEST(Config, NonFiniteNumbersAndBadStringsAreRejectedWhereverTheyAre) {
+  const std::string gd = "gd { id: \"A\" uwb_address: 1 x_m: 0 y_m: 0 }\n";
+  const std::string home = "home { lat_deg: 1 lon_deg: 2 alt_m: 3 }\n";
+  struct Case {
+    std::string text, where;
+  };
+  const Case cases[] = {
+      {"home { lat_deg: nan lon_deg: 2 alt_m: 3 }\n" + gd, "site.pbtxt:1:8: home.lat_deg: must be a finite number"},
+      {home + "gd { id: \"A\" uwb_address: 1 x_m: 0 y_m: 0 z_m: nan }\n", "site.pbtxt:2:"},
+      {home + "gd { id: \"A\" uwb_address: 1 x_m: inf y_m: 0 }\n", "gd[0].x_m: must be a finite number"},
+      {home + gd + "gd { id: \"B\" uwb_address: 2 x_m: 1 y_m: -inf }\n", "gd[1].y_m: must be a finite number"},
+      {home + gd + "localizer { max_pose_gap_s: nan }\n", "localizer.max_pose_gap_s: must be a finite number"},
+      {home + gd + "error_model { range_bias_sigma_m: inf }\n", "error_model.range_bias_sigma_m"},
+      {home + "gd { id: \"A\\xff\" uwb_address: 1 x_m: 0 y_m: 0 }\n", "gd[0].id: must be printable UTF-8"},
+      {home + "gd { id: \"A\\nB\" uwb_address: 1 x_m: 0 y_m: 0 }\n", "gd[0].id: must be printable UTF-8"},
+      {home + gd + "mission { mission_id: \"m\\xc0\\xaf\" }\n", "mission.mission_id: must be printable UTF-8"},
+  };
+  for (const auto& c : cases) {
+    const auto e = error_of(c.text);
+    EXPECT_NE(e.find(c.where), std::string::npos) << "config:\n" << c.text << "error: " << e;
+  }
+  // Printable UTF-8 beyond ASCII is fine.
+  EXPECT_EQ(error_of(home + "gd { id: \"Gr\u00fcn-\u00e9\" uwb_address: 1 x_m: 0 y_m: 0 }\n"), "");
+}
+
 TEST(Config, MissingFileIsAClearError) {
   try {
     load("/nonexistent/site.pbtxt");
