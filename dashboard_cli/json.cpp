@@ -280,6 +280,13 @@ std::string report_json(const Snapshot& s, const ReportInfo& info) {
   }
   w.end_array();
 
+  if (s.ignored.any()) {
+    w.key("ignored").begin_object();
+    w.key("unknown_gds").value(static_cast<uint64_t>(s.ignored.unknown_gds));
+    w.key("unknown_algorithms").value(static_cast<uint64_t>(s.ignored.unknown_algorithms));
+    w.key("samples").value(s.ignored.samples);
+    w.end_object();
+  }
   w.key("complete").value(is_complete(s, info.primary));
   w.key("all_localized").value(all_localized(s, info.primary));
   w.key("primary").value(info.primary);

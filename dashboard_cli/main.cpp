@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <set>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -210,6 +211,11 @@ class Dashboard {
         poses_in_(svc_.health().counter("poses_in")),
         ranges_in_(svc_.health().counter("ranges_in")),
         health_in_(svc_.health().counter("health_in")) {
+    // Only the config's GDs (and its localizer.algorithms, when listed) are shown (issue 15).
+    std::set<std::string> gds, algorithms;
+    for (const auto& g : cfg.gd()) gds.insert(g.id());
+    for (const auto& a : cfg.localizer().algorithms()) algorithms.insert(a);
+    model_.restrict_to(std::move(gds), std::move(algorithms));
     svc_.on_readable(truth_rc_.handle(), [this] { take_truth(); });
     svc_.on_readable(missions_rc_.handle(), [this] { take_missions(); });
     svc_.on_readable(estimates_rc_.handle(), [this] { take_estimates(); });

@@ -6,7 +6,29 @@
 
 namespace uavloc::dashboard {
 
+void Model::restrict_to(std::set<std::string> gds, std::set<std::string> algorithms) {
+  restricted_ = true;
+  allowed_gds_ = std::move(gds);
+  allowed_algorithms_ = std::move(algorithms);
+}
+
+bool Model::admits(const std::string& gd_id, const std::string* algorithm) {
+  if (!restricted_) return true;
+  bool ok = true;
+  if (!allowed_gds_.count(gd_id)) {
+    ok = false;
+    if (ignored_gds_.size() < kMaxIgnoredIds) ignored_gds_.insert(gd_id);
+  }
+  if (algorithm && !allowed_algorithms_.empty() && !allowed_algorithms_.count(*algorithm)) {
+    ok = false;
+    if (ignored_algorithms_.size() < kMaxIgnoredIds) ignored_algorithms_.insert(*algorithm);
+  }
+  if (!ok) ++ignored_samples_;
+  return ok;
+}
+
 void Model::set_truth(const std::string& gd_id, double x_m, double y_m, double z_m) {
+  if (!admits(gd_id, nullptr)) return;
   GdView& gd = gds_[gd_id];
   gd.gd_id = gd_id;
   gd.truth_known = true;
@@ -33,12 +55,14 @@ void Model::set_mission(MissionView m) {
 }
 
 void Model::set_range(const std::string& gd_id, int64_t stamp_ns) {
+  if (!admits(gd_id, nullptr)) return;
   GdView& gd = gds_[gd_id];
   gd.gd_id = gd_id;
   gd.last_range_ns = std::max(gd.last_range_ns, stamp_ns);
 }
 
 void Model::set_estimate(const std::string& gd_id, const std::string& algorithm, EstimateView e) {
+  if (!admits(gd_id, &algorithm)) return;
   GdView& gd = gds_[gd_id];
   gd.gd_id = gd_id;
   gd.estimates[algorithm] = std::move(e);
@@ -87,6 +111,7 @@ Snapshot Model::snapshot(int64_t taken_ns) const {
   Snapshot s;
   s.taken_ns = taken_ns;
   s.mission = mission_;
+  s.ignored = Ignored{ignored_gds_.size(), ignored_algorithms_.size(), ignored_samples_};
   s.gds.reserve(gds_.size());
   for (const auto& [id, gd] : gds_) s.gds.push_back(gd);
   for (const auto& [id, d] : drones_) s.drones.push_back(d);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "uavloc/dashboard/model.hpp"
 #include "uavloc/dashboard/summary.hpp"
 
 namespace uavloc::dashboard {
@@ -98,6 +99,14 @@ std::string format_utc(int64_t stamp_ns) {
   return buf;
 }
 
+std::string ignored_line(const Ignored& i) {
+  auto many = [](size_t n, const char* what) {
+    return std::to_string(n) + (n >= Model::kMaxIgnoredIds ? "+" : "") + " unknown " + what + (n == 1 ? "" : "s");
+  };
+  return "ignored: " + many(i.unknown_gds, "GD") + ", " + many(i.unknown_algorithms, "algorithm") + " (" +
+         std::to_string(i.samples) + " samples; only the config's are shown)";
+}
+
 std::string render_table(const Snapshot& s, const std::string& primary) {
   std::string out;
   line(out, "uavloc dashboard  " + format_utc(s.taken_ns) + "  primary " + primary);
@@ -177,6 +186,7 @@ std::string render_table(const Snapshot& s, const std::string& primary) {
     if (!sv.last_error.empty()) text += "  error: " + sv.last_error;
     line(out, text);
   }
+  if (s.ignored.any()) line(out, ignored_line(s.ignored));
   return out;
 }
 

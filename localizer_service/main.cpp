@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -164,6 +165,24 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
   for (size_t i = 0; i < loc::kRejectReasonCount; ++i)
     c_rejected.push_back(&health.counter(
         "rejected_" + std::string(loc::to_string(static_cast<loc::RejectReason>(i)))));
+  std::vector<std::atomic<uint64_t>*> c_pose_rejected;
+  for (size_t i = 0; i < loc::kPoseRejectCount; ++i)
+    c_pose_rejected.push_back(&health.counter(
+        "pose_rejected_" + std::string(loc::to_string(static_cast<loc::PoseReject>(i)))));
+  // Implausible input is logged at most once a second per reason, with the count since.
+  struct Noted {
+    uint64_t logged = 0;
+    std::chrono::steady_clock::time_point at{};
+  };
+  std::map<std::string, Noted> noted;
+  auto note = [&](const std::string& what, uint64_t total) {
+    auto& n = noted[what];
+    const auto now = std::chrono::steady_clock::now();
+    if (total == n.logged || now - n.at < std::chrono::seconds(1)) return;
+    spdlog::warn("refused {} {} (implausible; {} in all)", total - n.logged, what, total);
+    n.logged = total;
+    n.at = now;
+  };
 
   auto publish = [&] {
     // Nothing is published before the run is known: every estimate carries its run.
@@ -236,6 +255,12 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
     c_drift_gds = localizer.drift() ? localizer.drift()->gds.size() : 0;
     offset_logged = finalized;
     for (size_t i = 0; i < loc::kRejectReasonCount; ++i) *c_rejected[i] = st.rejected[i];
+    for (size_t i = 0; i < loc::kPoseRejectCount; ++i) {
+      *c_pose_rejected[i] = st.poses_rejected[i];
+      note("poses: " + std::string(loc::to_string(static_cast<loc::PoseReject>(i))), st.poses_rejected[i]);
+    }
+    for (const auto r : {loc::RejectReason::kImplausibleSlant, loc::RejectReason::kFromFuture, loc::RejectReason::kBadSlant})
+      note("ranges: " + std::string(loc::to_string(r)), st.rejected_by(r));
   };
 
   auto add_pose = [&](const uavloc_DronePose& p) {
@@ -246,7 +271,7 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
     if (!shard->owns(r.gd_id)) ++other_shard;  // used for the drift, not published
     localizer.add_range(to_range(r));
   };
-  svc.on_readable(pose_rc.handle(), [&] {
+  auto take_poses = [&] {
     poses.reader.take(
         [&](const dds::Sample<uavloc_DronePose>& s) {
           if (!s.info.valid_data || !pose_check.allowed(s.info)) return;
@@ -254,9 +279,8 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
           else early_poses.push(s.data);
         },
         pose_rc.handle());
-    publish();
-  });
-  svc.on_readable(range_rc.handle(), [&] {
+  };
+  auto take_ranges = [&] {
     ranges.reader.take(
         [&](const dds::Sample<uavloc_RangeSample>& s) {
           if (!s.info.valid_data || !range_check.allowed(s.info)) return;
@@ -264,6 +288,13 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
           else early_ranges.push(s.data);
         },
         range_rc.handle());
+  };
+  svc.on_readable(pose_rc.handle(), [&] {
+    take_poses();
+    publish();
+  });
+  svc.on_readable(range_rc.handle(), [&] {
+    take_ranges();
     publish();
   });
   svc.on_readable(mission_rc.handle(), [&] {
@@ -294,7 +325,13 @@ int run(const uavloc::CommonOptions& common, const Options& opt, uavloc::Shutdow
         mission_rc.handle());
     publish();
   });
-  svc.every(std::chrono::milliseconds(100), publish);
+  // What arrived while the last estimates were computed is taken first: finals are made only
+  // once nothing of the flight is waiting (a late localizer is still receiving its history).
+  svc.every(std::chrono::milliseconds(100), [&] {
+    take_poses();
+    take_ranges();
+    publish();
+  });
   svc.every(std::chrono::seconds(5), [&] {
     if (localizer.finalized()) return;  // estimated once more at finalization
     localizer.update_time_offset();

@@ -28,6 +28,17 @@ std::string_view to_string(RejectReason r) {
     case RejectReason::kPoseGap: return "pose_gap";
     case RejectReason::kUnusablePose: return "unusable_pose";
     case RejectReason::kNoPose: return "no_pose";
+    case RejectReason::kImplausibleSlant: return "implausible_slant";
+    case RejectReason::kFromFuture: return "from_future";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(PoseReject r) {
+  switch (r) {
+    case PoseReject::kFromFuture: return "from_future";
+    case PoseReject::kOutOfArea: return "out_of_area";
+    case PoseReject::kJump: return "jump";
   }
   return "unknown";
 }
@@ -46,9 +57,7 @@ size_t Associator::pending() const {
   return n;
 }
 
-std::vector<Measurement> Associator::add_pose(const std::string& drone_id, const Pose& pose) {
-  ++stats_.poses;
-  Drone& d = drones_[drone_id];
+void Associator::insert_pose(Drone& d, const Pose& pose) {
   auto& ps = d.poses;
   if (ps.empty() || pose.stamp_ns > ps.back().stamp_ns) {
     ps.push_back(pose);
@@ -62,6 +71,53 @@ std::vector<Measurement> Associator::add_pose(const std::string& drone_id, const
       ps.insert(it, pose);
     }
   }
+}
+
+std::optional<PoseReject> Associator::check_pose(Drone& d, const Pose& pose) {
+  if (static_cast<double>(pose.stamp_ns - clock_.now_ns()) > params_.max_future_s * 1e9)
+    return PoseReject::kFromFuture;
+  if (!pose.usable) return std::nullopt;  // never used for association: its position does not matter
+  const auto& e = pose.enu_m;
+  if (params_.area_x_min_m <= params_.area_x_max_m &&
+      !(e.x() >= params_.area_x_min_m && e.x() <= params_.area_x_max_m && e.y() >= params_.area_y_min_m &&
+        e.y() <= params_.area_y_max_m))
+    return PoseReject::kOutOfArea;
+  if (!std::isfinite(params_.max_speed_mps)) return std::nullopt;
+  // The latest usable pose before this one.
+  const Pose* prev = nullptr;
+  for (auto it = d.poses.rbegin(); it != d.poses.rend(); ++it)
+    if (it->stamp_ns < pose.stamp_ns && it->usable) {
+      prev = &*it;
+      break;
+    }
+  auto too_fast = [&](const Pose& a, const Pose& b) {
+    const double dt = std::abs(ns_to_s(b.stamp_ns - a.stamp_ns));
+    return (b.enu_m - a.enu_m).norm() > params_.max_speed_mps * dt + params_.pose_noise_m;
+  };
+  if (!prev || !too_fast(*prev, pose)) {
+    d.jumps.clear();
+    return std::nullopt;
+  }
+  // A jump. Three in a row that agree with each other are where the drone really is.
+  if (!d.jumps.empty() && too_fast(d.jumps.back(), pose)) d.jumps.clear();
+  d.jumps.push_back(pose);
+  if (d.jumps.size() < 3) return PoseReject::kJump;
+  d.jumps.front().usable = false;  // no range is interpolated across the jump itself
+  for (const Pose& j : d.jumps) insert_pose(d, j);
+  d.jumps.clear();
+  return PoseReject::kJump;  // already inserted, with the two before it
+}
+
+std::vector<Measurement> Associator::add_pose(const std::string& drone_id, const Pose& pose) {
+  ++stats_.poses;
+  Drone& d = drones_[drone_id];
+  if (const auto why = check_pose(d, pose)) {
+    ++stats_.poses_rejected[static_cast<size_t>(*why)];
+    if (d.poses.empty()) return {};
+  } else {
+    insert_pose(d, pose);
+  }
+  auto& ps = d.poses;
   prune(d);
 
   std::vector<Measurement> out;
@@ -81,8 +137,16 @@ RangeOutcome Associator::add_range(const Range& range) {
     reject(*(o.rejected = RejectReason::kBadSlant));
     return o;
   }
+  if (range.slant_m > params_.max_slant_m) {
+    reject(*(o.rejected = RejectReason::kImplausibleSlant));
+    return o;
+  }
   if (!gd_heights_m_.count(range.gd_id)) {
     reject(*(o.rejected = RejectReason::kUnknownGd));
+    return o;
+  }
+  if (static_cast<double>(range.stamp_ns - clock_.now_ns()) > params_.max_future_s * 1e9) {
+    reject(*(o.rejected = RejectReason::kFromFuture));
     return o;
   }
   const int64_t t_ns = range.stamp_ns - s_to_ns(params_.latency_s);

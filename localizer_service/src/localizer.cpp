@@ -63,7 +63,14 @@ void Localizer::add(Measurement m) {
   drift_dirty_ = true;
 }
 
+void Localizer::note_input(int64_t stamp_ns) {
+  // Only what belongs before the mission's end holds the finals back (a landed drone's tag goes on
+  // ranging); without a DONE stamp, everything does.
+  if (!done_stamp_ns_ || *done_stamp_ns_ <= 0 || stamp_ns <= *done_stamp_ns_) last_flight_input_ns_ = clock_.now_ns();
+}
+
 void Localizer::add_pose(const std::string& drone_id, const Pose& pose) {
+  note_input(pose.stamp_ns);
   if (params_.takeoff_at_home && pose.usable && pose.enu_m.allFinite()) {
     GroundPhases& g = ground_[drone_id];
     const int64_t t = pose.stamp_ns;
@@ -95,6 +102,7 @@ void Localizer::add_pose(const std::string& drone_id, const Pose& pose) {
 }
 
 void Localizer::add_range(const Range& range) {
+  note_input(range.stamp_ns);
   RangeOutcome o = associator_.add_range(range);
   if (o.measurement) add(std::move(*o.measurement));
 }
@@ -283,7 +291,13 @@ std::vector<EstimateUpdate> Localizer::poll() {
   associator_.expire();
   const int64_t now = clock_.now_ns();
   std::vector<EstimateUpdate> out;
-  if (mission_done_ && !finalized_ && now >= final_due_ns_) {
+  // Finals once the mission is done, final_grace_s has passed, and nothing stamped before its end
+  // arrived for final_grace_s: a localizer that joins late is still receiving the flight's
+  // history when DONE comes (the topics arrive independently), and finals made from part of it
+  // would be final. At most kMaxFinalWait_s later whatever still trickles in.
+  const bool quiet = now - last_flight_input_ns_ >= s_to_ns(params_.final_grace_s) ||
+                     now >= final_due_ns_ + s_to_ns(kMaxFinalWait_s);
+  if (mission_done_ && !finalized_ && now >= final_due_ns_ && quiet) {
     finalized_ = true;
     update_time_offset();
     update_drift();

@@ -1,5 +1,8 @@
 #include "uavloc/localizer_config/params.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace uavloc::localization {
@@ -13,6 +16,26 @@ LocalizerParams params_from_config(const config::StationConfig& cfg, const Param
   p.association.max_pose_gap_s = l.max_pose_gap_s();
   p.association.pose_buffer_s = l.pose_buffer_s();
   p.association.pending_timeout_s = opt.pending_timeout_s;
+  // Plausibility (issue 15), from the config's physics: the radio's range, the drones' top speed
+  // (in station time: the simulator at --speed X flies X times faster) with room for the GPS noise
+  // between two poses (5 sigma of their difference; gamma_d is a 95 % horizontal radius, 2.45
+  // sigma), the mission area grown by the radio's range (from farther away nothing is heard).
+  // A stamp 10 s ahead of the station clock is a broken clock, not network delay.
+  double max_range = 0, max_speed = 0;
+  for (const auto& d : cfg.drone()) {
+    max_range = std::max(max_range, d.uwb_max_range_m());
+    max_speed = std::max(max_speed, d.max_speed_mps());
+  }
+  if (!(max_speed > 0)) throw std::invalid_argument("drone.max_speed_mps must be > 0");
+  p.association.max_slant_m = max_range > 0 ? max_range : std::numeric_limits<double>::infinity();
+  p.association.max_future_s = 10;
+  p.association.max_speed_mps = max_speed * std::max(opt.time_scale, 1e-9);
+  p.association.pose_noise_m = 5 * std::sqrt(2.0) * config::gamma_d_m(cfg) / 2.45;
+  const auto& area = cfg.mission().area();
+  p.association.area_x_min_m = area.x_min_m() - max_range;
+  p.association.area_x_max_m = area.x_max_m() + max_range;
+  p.association.area_y_min_m = area.y_min_m() - max_range;
+  p.association.area_y_max_m = area.y_max_m() + max_range;
   p.algorithm.min_ground_distance_m = l.min_ground_distance_m();
   p.algorithm.eps_s_m = cfg.error_model().eps_s_m();
   p.algorithm.gamma_d_m = config::gamma_d_m(cfg);  // until MissionState says otherwise

@@ -143,10 +143,12 @@ class FlightPublisher {
       ranges_.writer.write(r);
     }
   }
-  void phase(const config::StationConfig& cfg, uavloc_MissionPhase ph) {
+  // Stamped as the survey stamps a phase change: FLYING at take-off, DONE after the landing.
+  void phase(const config::StationConfig& cfg, uavloc_MissionPhase ph, const Flight& f) {
     uavloc_MissionState ms{};
     dds::copy_str(ms.mission_id, cfg.mission().mission_id());
     ms.phase = ph;
+    ms.stamp_ns = ph == uavloc_PHASE_DONE ? f.poses.back().t + 1'000'000'000 : f.poses.front().t;
     ms.gamma_d_m = config::gamma_d_m(cfg);
     mission_.writer.write(ms);
   }
@@ -163,10 +165,27 @@ using Key = std::pair<std::string, std::string>;  // gd, algorithm
 // Collects estimates in one domain until `done` or the deadline.
 class Collector {
  public:
-  explicit Collector(dds::Participant& p) : sub_(p), ws_(p), rc_(sub_.reader.handle()) {
+  explicit Collector(dds::Participant& p) : sub_(p), health_(p), ws_(p), rc_(sub_.reader.handle()) {
     ws_.attach(rc_.handle(), 1);
   }
   std::map<Key, uavloc_PositionEstimate> latest;
+  // The localizers' association counters (ServiceHealth), printed when a comparison fails.
+  std::string counters() {
+    std::string out;
+    health_.reader.read([&](const dds::Sample<uavloc_ServiceHealth>& s) {
+      if (!s.info.valid_data) return;
+      out += std::string(s.data.service_id) + ":";
+      for (uint32_t i = 0; i < s.data.counters._length; ++i) {
+        const auto& c = s.data.counters._buffer[i];
+        if (c.value && (std::string(c.name).rfind("rejected_", 0) == 0 || std::string(c.name) == "measurements" ||
+                        std::string(c.name).rfind("other_", 0) == 0 || std::string(c.name).rfind("foreign_", 0) == 0 ||
+                        std::string(c.name) == "ranges" || std::string(c.name) == "poses"))
+          out += " " + std::string(c.name) + "=" + std::to_string(c.value);
+      }
+      out += "\n";
+    });
+    return out;
+  }
   template <class Pred>
   bool wait(Pred done, std::chrono::seconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -181,6 +200,7 @@ class Collector {
 
  private:
   dds::Subscription<uavloc_PositionEstimate> sub_;
+  dds::Subscription<uavloc_ServiceHealth> health_;
   dds::WaitSet ws_;
   dds::ReadCondition rc_;
 };
@@ -226,16 +246,16 @@ TEST(LocalizerScaleOut, RestartAfterSigkillGivesTheUninterruptedFinals) {
   // Uninterrupted reference (domain 85).
   FlightPublisher ref_pub(85);
   Collector ref(ref_pub.participant());
-  ref_pub.phase(cfg, uavloc_PHASE_FLYING);
+  ref_pub.phase(cfg, uavloc_PHASE_FLYING, f);
   ref_pub.publish(f, 0, 1);
-  ref_pub.phase(cfg, uavloc_PHASE_DONE);
+  ref_pub.phase(cfg, uavloc_PHASE_DONE, f);
   auto ref_loc = localizer(85, "ref-localizer");
   ASSERT_TRUE(ref.wait(all_final(gds), 60s)) << ref.latest.size() << " estimates";
 
   // Interrupted (domain 86): half the flight, wait for provisional estimates, SIGKILL.
   FlightPublisher pub(86);
   Collector col(pub.participant());
-  pub.phase(cfg, uavloc_PHASE_FLYING);
+  pub.phase(cfg, uavloc_PHASE_FLYING, f);
   pub.publish(f, 0, 0.5);
   auto first = localizer(86, "restarted-localizer");
   ASSERT_TRUE(col.wait(
@@ -247,7 +267,7 @@ TEST(LocalizerScaleOut, RestartAfterSigkillGivesTheUninterruptedFinals) {
       60s));
   first->kill_now();
   pub.publish(f, 0.5, 1);
-  pub.phase(cfg, uavloc_PHASE_DONE);
+  pub.phase(cfg, uavloc_PHASE_DONE, f);
   col.latest.clear();  // only what the restarted process publishes counts
   auto second = localizer(86, "restarted-localizer");
   ASSERT_TRUE(col.wait(all_final(gds), 60s)) << col.latest.size() << " estimates";
@@ -261,21 +281,22 @@ TEST(LocalizerScaleOut, TwoShardsTogetherEqualOneLocalizer) {
 
   FlightPublisher ref_pub(87);
   Collector ref(ref_pub.participant());
-  ref_pub.phase(cfg, uavloc_PHASE_FLYING);
+  ref_pub.phase(cfg, uavloc_PHASE_FLYING, f);
   ref_pub.publish(f, 0, 1);
-  ref_pub.phase(cfg, uavloc_PHASE_DONE);
+  ref_pub.phase(cfg, uavloc_PHASE_DONE, f);
   auto single = localizer(87, "single-localizer");
 
   FlightPublisher pub(88);
   Collector col(pub.participant());
-  pub.phase(cfg, uavloc_PHASE_FLYING);
+  pub.phase(cfg, uavloc_PHASE_FLYING, f);
   pub.publish(f, 0, 1);
-  pub.phase(cfg, uavloc_PHASE_DONE);
+  pub.phase(cfg, uavloc_PHASE_DONE, f);
   auto s0 = localizer(88, "shard-0", {"--shard", "0/2"});
   auto s1 = localizer(88, "shard-1", {"--shard", "1/2"});
   ASSERT_TRUE(ref.wait(all_final(gds), 60s)) << ref.latest.size() << " estimates";
   ASSERT_TRUE(col.wait(all_final(gds), 60s)) << col.latest.size() << " estimates";
   expect_same(ref.latest, col.latest);
+  if (::testing::Test::HasFailure()) std::printf("single:\n%sshards:\n%s", ref.counters().c_str(), col.counters().c_str());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "fixture.hpp"
 #include "uavloc/dashboard/json.hpp"
 #include "uavloc/dashboard/model.hpp"
+#include "uavloc/dashboard/table.hpp"
 
 namespace uavloc::dashboard {
 namespace {
@@ -25,6 +26,37 @@ Snapshot complete_mission() {
   s.gds = {g1, g2};
   finalize(s);
   return s;
+}
+
+// Issue 15: only the configured GDs and algorithms are rows and count toward completion; a key
+// flood is counted in one line and memory stays bounded.
+TEST(Model, OnlyTheConfiguredGdsAndAlgorithmsAreShownTheRestCounted) {
+  Model m;
+  m.restrict_to({"GD1", "GD2"}, {"lsq"});
+  m.set_truth("GD1", 0, 0, 1);
+  m.set_truth("GD2", 10, 0, 1);
+  m.set_truth("GHOST", 5, 5, 1);
+  m.set_estimate("GD1", "lsq", test::estimate(0, 1, 1, 10, EstimateStatus::kFinal));
+  m.set_estimate("GD2", "lsq", test::estimate(10, 1, 1, 10, EstimateStatus::kFinal));
+  m.set_estimate("GD1", "made-up", test::estimate(50, 50, 1, 10, EstimateStatus::kProvisional));
+  for (int i = 0; i < 20000; ++i) m.set_range("flood" + std::to_string(i), i);
+  MissionView mission;
+  mission.phase = MissionPhase::kDone;
+  mission.gd_count = 2;
+  m.set_mission(mission);
+  const Snapshot s = m.snapshot(1);
+  ASSERT_EQ(s.gds.size(), 2u);
+  EXPECT_EQ(s.algorithms(), std::vector<std::string>{"lsq"});
+  EXPECT_TRUE(is_complete(s, "lsq"));  // the unknown algorithm is not waited for
+  EXPECT_EQ(s.ignored.unknown_gds, Model::kMaxIgnoredIds);  // bounded
+  EXPECT_EQ(s.ignored.unknown_algorithms, 1u);
+  EXPECT_EQ(s.ignored.samples, 20002u);
+  EXPECT_NE(render_table(s, "lsq").find("ignored: 1000+ unknown GDs, 1 unknown algorithm (20002 samples"),
+            std::string::npos);
+  const std::string json = report_json(s, {"lsq"});
+  EXPECT_NE(json.find("\"ignored\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"unknown_gds\": 1000,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"samples\": 20002"), std::string::npos) << json;
 }
 
 TEST(Model, KeepsTheLatestOfEachAndComputesErrors) {

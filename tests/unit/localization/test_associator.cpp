@@ -243,3 +243,78 @@ TEST(RejectReason, NamesAreCounterSuffixes) {
 
 }  // namespace
 }  // namespace uavloc::localization
+
+// Issue 15: implausible input refused at the door, counted by reason, never a waypoint.
+namespace uavloc::localization {
+namespace {
+
+AssociatorParams plausible() {
+  AssociatorParams p;
+  p.max_slant_m = 100;
+  p.max_future_s = 10;
+  p.max_speed_mps = 30;
+  p.pose_noise_m = 1;
+  p.area_x_min_m = -200;
+  p.area_x_max_m = 200;
+  p.area_y_min_m = -200;
+  p.area_y_max_m = 200;
+  return p;
+}
+
+TEST_F(AssociatorTest, RefusesRangesBeyondTheRadioAndFromTheFuture) {
+  auto a = make(plausible());
+  a.add_pose("drone1", pose(0.0, {0, 0, 20}));
+  a.add_pose("drone1", pose(0.2, {1, 0, 20}));
+  EXPECT_EQ(a.add_range(range(0.1, 1e9)).rejected, RejectReason::kImplausibleSlant);
+  EXPECT_EQ(a.add_range(range(3600.0 * 24 * 365 * 70)).rejected, RejectReason::kFromFuture);
+  EXPECT_TRUE(a.add_range(range(0.1, 99)).measurement);
+  EXPECT_EQ(a.stats().rejected_by(RejectReason::kImplausibleSlant), 1u);
+  EXPECT_EQ(a.stats().rejected_by(RejectReason::kFromFuture), 1u);
+}
+
+TEST_F(AssociatorTest, APoseFromTheFutureDoesNotPruneTheRealOnes) {
+  auto a = make(plausible());
+  for (int i = 0; i <= 10; ++i) a.add_pose("drone1", pose(0.1 * i, {0.5 * i, 0, 20}));
+  a.add_pose("drone1", pose(3600.0 * 24 * 365 * 76, {0, 0, 20}));  // stamped in 2100
+  EXPECT_EQ(a.stats().poses_rejected[static_cast<size_t>(PoseReject::kFromFuture)], 1u);
+  // Association goes on as before.
+  const RangeOutcome o = a.add_range(range(0.55));
+  ASSERT_TRUE(o.measurement);
+  EXPECT_NEAR(o.measurement->waypoint_m.x(), 2.75, 1e-9);
+}
+
+TEST_F(AssociatorTest, AJumpIsRefusedNotAWaypointAndAPoseOutsideTheAreaToo) {
+  auto a = make(plausible());
+  a.add_pose("drone1", pose(0.0, {0, 0, 20}));
+  a.add_pose("drone1", pose(0.1, {1, 0, 20}));
+  a.add_pose("drone1", pose(0.2, {151, 0, 20}));  // +150 m in 0.1 s
+  a.add_pose("drone1", pose(0.3, {3, 0, 20}));
+  a.add_pose("drone1", pose(0.4, {1e9, 1e9, 20}));  // far outside
+  a.add_pose("drone1", pose(0.5, {5, 0, 20}));
+  EXPECT_EQ(a.stats().poses_rejected[static_cast<size_t>(PoseReject::kJump)], 1u);
+  EXPECT_EQ(a.stats().poses_rejected[static_cast<size_t>(PoseReject::kOutOfArea)], 1u);
+  // The range at 0.2 is interpolated between the good poses at 0.1 and 0.3.
+  const RangeOutcome o = a.add_range(range(0.2));
+  ASSERT_TRUE(o.measurement);
+  EXPECT_NEAR(o.measurement->waypoint_m.x(), 2, 1e-9);
+  // Fast but possible (25 m/s) is not a jump.
+  a.add_pose("drone1", pose(0.6, {7.5, 0, 20}));
+  EXPECT_EQ(a.stats().poses_rejected[static_cast<size_t>(PoseReject::kJump)], 1u);
+}
+
+TEST_F(AssociatorTest, ThreeConsistentJumpsAreWhereTheDroneIs) {
+  auto a = make(plausible());
+  a.add_pose("drone1", pose(0.0, {0, 0, 20}));
+  a.add_pose("drone1", pose(0.1, {0, 0, 20}));
+  // A GPS re-fix 50 m away, then the drone flies on from there.
+  for (int i = 0; i < 5; ++i) a.add_pose("drone1", pose(0.2 + 0.1 * i, {50 + 0.5 * i, 0, 20}));
+  EXPECT_EQ(a.stats().poses_rejected[static_cast<size_t>(PoseReject::kJump)], 3u);
+  // No range across the jump; after it, the new positions.
+  EXPECT_EQ(a.add_range(range(0.15)).rejected, RejectReason::kUnusablePose);
+  const RangeOutcome o = a.add_range(range(0.55));
+  ASSERT_TRUE(o.measurement);
+  EXPECT_NEAR(o.measurement->waypoint_m.x(), 51.75, 1e-9);
+}
+
+}  // namespace
+}  // namespace uavloc::localization

@@ -9,6 +9,7 @@
 // take snapshot() under a lock of its own.
 #include <cstdint>
 #include <map>
+#include <set>
 #include <optional>
 #include <string>
 
@@ -19,6 +20,12 @@ namespace uavloc::dashboard {
 
 class Model {
  public:
+  // Only these GDs (and, when not empty, these algorithms) are shown and count toward completion;
+  // samples of others are counted (Snapshot::ignored), never rows: memory stays bounded whatever
+  // arrives. Without a call every GD and algorithm is shown.
+  void restrict_to(std::set<std::string> gds, std::set<std::string> algorithms);
+  static constexpr size_t kMaxIgnoredIds = 1000;
+
   void set_truth(const std::string& gd_id, double x_m, double y_m, double z_m);
   // Keeps the latest MissionState received (whatever its mission_id); m.known is set to true.
   void set_mission(MissionView m);
@@ -44,6 +51,12 @@ class Model {
   std::map<std::string, DroneView, NaturalLess> drones_;
   std::map<std::string, PathProgress, NaturalLess> progress_;  // per drone, for mission_'s path
   std::map<std::string, ServiceView, NaturalLess> services_;
+  // restrict_to()
+  bool admits(const std::string& gd_id, const std::string* algorithm);
+  bool restricted_ = false;
+  std::set<std::string> allowed_gds_, allowed_algorithms_;
+  std::set<std::string> ignored_gds_, ignored_algorithms_;
+  uint64_t ignored_samples_ = 0;
 };
 
 // The GDs that count: those known from GroundTruth.

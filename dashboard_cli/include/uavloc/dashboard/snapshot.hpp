@@ -120,8 +120,17 @@ struct ServiceView {
   int32_t pid = 0;
 };
 
+// Samples the dashboard did not show: GDs and algorithms outside the configured ones (issue 15).
+struct Ignored {
+  size_t unknown_gds = 0;         // distinct ids (counted up to Model::kMaxIgnoredIds)
+  size_t unknown_algorithms = 0;  // distinct names (idem)
+  uint64_t samples = 0;           // every ignored sample
+  bool any() const { return samples > 0; }
+};
+
 struct Snapshot {
   int64_t taken_ns = 0;  // station UTC when the snapshot was taken (0: unknown)
+  Ignored ignored;
   MissionView mission;
   std::vector<GdView> gds;            // natural GD order (GD2 before GD10)
   std::vector<DroneView> drones;      // natural drone_id order

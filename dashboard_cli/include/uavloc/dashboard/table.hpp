@@ -24,6 +24,9 @@ inline constexpr size_t kTableWidth = 100;
 // The table of a finalized snapshot, each line ending in '\n'.
 std::string render_table(const Snapshot& s, const std::string& primary);
 
+// "ignored: 3 unknown GDs, 1 unknown algorithm (812 samples; ...)" (Snapshot::ignored).
+std::string ignored_line(const Ignored& i);
+
 // s with control characters (which would break a terminal layout) replaced by '?'.
 std::string printable(std::string_view s);
 

@@ -15,6 +15,14 @@
 //   range of a drone whose pending queue exceeded max_pending (also kNoPose).
 // - The buffer holds the poses of the last pose_buffer_s before the drone's newest pose (plus the
 //   one pose just before that window, so that a range at the window's start can be bracketed).
+// - Plausibility (issue 15): a range longer than max_slant_m (the UWB radio's range) is rejected
+//   (kImplausibleSlant); a range or pose stamped more than max_future_s after the Clock's now
+//   comes from the future (kFromFuture; a pose in 2100 would otherwise prune every real pose);
+//   a usable pose outside the operating area (the mission area grown by the radio's range: from
+//   farther nothing can be heard) or implying more than max_speed_mps from the drone's previous
+//   usable pose is refused (PoseReject), so a jump is never a waypoint. Three consecutive refused
+//   jumps consistent with each other are the drone's true position after all (a GPS re-fix): they
+//   are accepted, the first of them unusable so that no range is interpolated across the jump.
 // - Time: every decision uses the stamps, except the pending timeout, which is measured from the
 //   range's arrival on the injected Clock (so a replay played as fast as possible behaves like
 //   the live run). The associator never reads the wall clock itself.
@@ -22,6 +30,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -33,12 +42,19 @@
 
 namespace uavloc::localization {
 
-enum class RejectReason { kBadSlant, kUnknownGd, kTooOld, kPoseGap, kUnusablePose, kNoPose };
-inline constexpr size_t kRejectReasonCount = 6;
+enum class RejectReason {
+  kBadSlant, kUnknownGd, kTooOld, kPoseGap, kUnusablePose, kNoPose, kImplausibleSlant, kFromFuture
+};
+inline constexpr size_t kRejectReasonCount = 8;
 
-// "bad_slant", "unknown_gd", "too_old", "pose_gap", "unusable_pose", "no_pose" (used in counter
-// names: rejected_<name>).
+// "bad_slant", "unknown_gd", "too_old", "pose_gap", "unusable_pose", "no_pose",
+// "implausible_slant", "from_future" (used in counter names: rejected_<name>).
 std::string_view to_string(RejectReason r);
+
+// Why a pose was refused: "from_future", "out_of_area", "jump" (counters pose_rejected_<name>).
+enum class PoseReject { kFromFuture, kOutOfArea, kJump };
+inline constexpr size_t kPoseRejectCount = 3;
+std::string_view to_string(PoseReject r);
 
 struct AssociatorParams {
   double latency_s = 0;            // subtracted from the range stamp before the pose lookup
@@ -46,6 +62,13 @@ struct AssociatorParams {
   double pose_buffer_s = 600;      // localizer.pose_buffer_s
   double pending_timeout_s = 5;    // a range waits at most this long (Clock time) for a pose
   size_t max_pending = 100000;     // per drone; bounds memory when a drone's poses never come
+  // Plausibility (defaults: no limit).
+  double max_slant_m = std::numeric_limits<double>::infinity();     // drone.uwb_max_range_m
+  double max_future_s = std::numeric_limits<double>::infinity();    // stamps ahead of the Clock
+  double max_speed_mps = std::numeric_limits<double>::infinity();   // drone.max_speed_mps (station time)
+  double pose_noise_m = 0;  // allowance for the GPS noise between two poses (5 sigma of their difference)
+  // Operating area (x_min, y_min, x_max, y_max) in ENU m; empty (min > max): none.
+  double area_x_min_m = 1, area_y_min_m = 1, area_x_max_m = 0, area_y_max_m = 0;
 };
 
 struct AssociatorStats {
@@ -53,6 +76,7 @@ struct AssociatorStats {
   uint64_t ranges = 0;
   uint64_t measurements = 0;
   std::array<uint64_t, kRejectReasonCount> rejected{};
+  std::array<uint64_t, kPoseRejectCount> poses_rejected{};
 
   uint64_t rejected_by(RejectReason r) const { return rejected[static_cast<size_t>(r)]; }
   uint64_t rejected_total() const;
@@ -95,7 +119,12 @@ class Associator {
   struct Drone {
     std::deque<Pose> poses;                // sorted by stamp_ns
     std::multimap<int64_t, Pending> pending;  // by t_ns
+    std::vector<Pose> jumps;               // consecutive refused jumps, newest last
   };
+
+  // Why a pose must be refused, if it must (may accept the drone's jump candidates instead).
+  std::optional<PoseReject> check_pose(Drone& d, const Pose& pose);
+  void insert_pose(Drone& d, const Pose& pose);
 
   // Associates a range at t against the drone's buffer, which must contain a pose at or after t.
   RangeOutcome resolve(const Drone& d, const Range& r, int64_t t_ns);

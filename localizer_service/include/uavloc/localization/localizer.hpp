@@ -156,6 +156,9 @@ class Localizer {
   std::map<std::string, GroundPhases, std::less<>> ground_;
   bool mission_done_ = false;
   int64_t final_due_ns_ = 0;
+  int64_t last_flight_input_ns_ = 0;  // Clock time of the last pose or range stamped before DONE
+  static constexpr double kMaxFinalWait_s = 30;
+  void note_input(int64_t stamp_ns);
   bool finalized_ = false;
   std::optional<TimeOffset> time_offset_;
   bool drift_enabled_ = false;

@@ -93,11 +93,13 @@ class Participant : public Entity {
 };
 
 // The writer QoS that carries the participant's USER_DATA (its declared identity), so a reader
-// can tell who wrote a sample from the matched publication (admission.hpp). Other policies stay
-// unset and come from the topic, as for a writer created without QoS.
-inline Qos writer_qos(dds_entity_t participant, const Qos* base) {
+// can tell who wrote a sample from the matched publication (admission.hpp). Every other policy is
+// `base`'s, else the topic's, copied explicitly: exactly what a writer created without QoS gets.
+inline Qos writer_qos(dds_entity_t participant, dds_entity_t topic, const Qos* base) {
   Qos q;
   if (base) q = *base;
+  Qos tq;
+  if (dds_get_qos(topic, tq.get()) == DDS_RETCODE_OK) dds_merge_qos(q.get(), tq.get());
   Qos pq;
   void* ud = nullptr;
   size_t n = 0;
@@ -125,7 +127,7 @@ template <class T>
 class Writer : public Entity {
  public:
   Writer(const Participant& p, const Topic<T>& t, const Qos* qos = nullptr)
-      : Entity(check(dds_create_writer(p.handle(), t.handle(), writer_qos(p.handle(), qos).get(), nullptr),
+      : Entity(check(dds_create_writer(p.handle(), t.handle(), writer_qos(p.handle(), t.handle(), qos).get(), nullptr),
                      "dds_create_writer")) {}
 
   void write(const T& sample) const { check(dds_write(handle(), &sample), "dds_write"); }
