@@ -52,26 +52,27 @@ std::optional<uint64_t> configured_run_id(const CommonOptions& common) {
 
 namespace {
 
-std::optional<access::Identity> identity_of(dds_entity_t reader, dds_instance_handle_t publication) {
-  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
-  if (!ep) return std::nullopt;
+// One lookup of the matched publication: its declared identity, and its GUID for messages when it
+// declared none.
+struct Described {
   std::optional<access::Identity> id;
+  std::string guid;
+};
+Described describe(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (!ep) return {std::nullopt, "an unmatched writer"};
+  Described d;
   void* ud = nullptr;
   size_t n = 0;
   if (ep->qos && dds_qget_userdata(ep->qos, &ud, &n) && ud && n > 0)
-    id = access::decode(std::string_view(static_cast<const char*>(ud), n));
+    d.id = access::decode(std::string_view(static_cast<const char*>(ud), n));
   dds_free(ud);
+  if (!d.id) {
+    d.guid = "writer ";
+    for (size_t i = 0; i < sizeof ep->key.v; ++i) d.guid += fmt::format("{:02x}", ep->key.v[i]);
+  }
   dds_builtintopic_free_endpoint(ep);
-  return id;
-}
-
-std::string guid_str(dds_entity_t reader, dds_instance_handle_t publication) {
-  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
-  if (!ep) return "an unmatched writer";
-  std::string s = "writer ";
-  for (size_t i = 0; i < sizeof ep->key.v; ++i) s += fmt::format("{:02x}", ep->key.v[i]);
-  dds_builtintopic_free_endpoint(ep);
-  return s;
+  return d;
 }
 
 }  // namespace
@@ -97,11 +98,9 @@ WriterCheck::WriterCheck(dds_entity_t reader, std::string topic, Health& health,
 WriterCheck::~WriterCheck() { (void)dds_set_listener(reader_, nullptr); }
 
 void WriterCheck::resolve(dds_entity_t reader, dds_instance_handle_t publication) {
-  auto id = identity_of(reader, publication);
-  std::string guid;
-  if (!id) guid = guid_str(reader, publication);
+  Described d = describe(reader, publication);
   std::lock_guard lock(mu_);
-  if (!writers_.count(publication)) writers_.emplace(publication, Writer{std::move(id), std::move(guid)});
+  writers_.try_emplace(publication, Writer{std::move(d.id), std::move(d.guid)});
 }
 
 std::optional<access::Identity> WriterCheck::identity(dds_instance_handle_t publication) {
@@ -132,10 +131,7 @@ bool WriterCheck::allowed(const dds_sample_info_t& info) {
     }
     it = verdicts_.emplace(info.publication_handle, ok).first;
   }
-  if (!it->second) {
-    ++counter_;
-    ++refused_;
-  }
+  if (!it->second) ++counter_;
   return it->second;
 }
 

@@ -59,6 +59,17 @@ std::unique_ptr<dds::Publication<T>> try_writer(const dds::Participant& p, const
   }
 }
 
+// An armed drone's pose with a 3D fix, as a gateway would publish it.
+uavloc_DronePose armed_pose(const char* drone, int64_t stamp_ns, uint64_t run) {
+  uavloc_DronePose d{};
+  dds::copy_str(d.drone_id, drone);
+  d.stamp_ns = stamp_ns;
+  d.fix_type = 3;
+  d.usable = d.armed = true;
+  d.run_id = run;
+  return d;
+}
+
 void say(const char* attack, uint64_t n) {
   std::printf("attack %s: written %llu\n", attack, static_cast<unsigned long long>(n));
   std::fflush(stdout);
@@ -129,37 +140,20 @@ int run(const Options& o) {
   if ((attacks.count("ghost") || attacks.count("future") || attacks.count("stale")) &&
       (poses = try_writer<uavloc_DronePose>(p, "pose"))) {
     if (attacks.count("ghost")) {
-      uavloc_DronePose d{};
-      dds::copy_str(d.drone_id, "ghost");
-      d.stamp_ns = now_ns();
-      d.fix_type = 3;
-      d.usable = d.armed = true;
-      d.run_id = run;
-      poses->writer.write(d);
+      poses->writer.write(armed_pose("ghost", now_ns(), run));
       say("ghost", 1);
     }
     if (attacks.count("future")) {
       for (int i = 0; i < 20; ++i) {
-        uavloc_DronePose d{};
-        dds::copy_str(d.drone_id, "drone1");
-        d.stamp_ns = 4102444800LL * 1000000000LL + i * 100000000LL;  // 2100-01-01
+        auto d = armed_pose("drone1", 4102444800LL * 1000000000LL + i * 100000000LL, run);  // 2100-01-01
         d.z_m = 20;
-        d.fix_type = 3;
-        d.usable = d.armed = true;
         d.seq = 1000000 + i;
-        d.run_id = run;
         poses->writer.write(d);
       }
       say("future", 20);
     }
     if (attacks.count("stale")) {
-      uavloc_DronePose d{};
-      dds::copy_str(d.drone_id, "drone1");
-      d.stamp_ns = now_ns();
-      d.fix_type = 3;
-      d.usable = d.armed = true;
-      d.run_id = run;
-      poses->writer.write(d);
+      poses->writer.write(armed_pose("drone1", now_ns(), run));
       say("stale", 1);
     }
   }

@@ -50,7 +50,6 @@ class WriterCheck {
   bool allowed(const dds_sample_info_t& info);
   // The writer's declared identity (nullopt: none declared, or never resolved).
   std::optional<access::Identity> identity(dds_instance_handle_t publication);
-  uint64_t refused() const { return refused_; }
 
  private:
   struct Writer {
@@ -65,8 +64,7 @@ class WriterCheck {
   std::atomic<uint64_t>& counter_;
   std::mutex mu_;
   std::map<dds_instance_handle_t, Writer> writers_;  // filled on match (Cyclone's listener thread)
-  std::map<dds_instance_handle_t, bool> verdicts_;
-  uint64_t refused_ = 0;
+  std::map<dds_instance_handle_t, bool> verdicts_;  // loop thread only: no lock per sample
 };
 
 // --- the run a consumer works for -------------------------------------------------------------

@@ -32,8 +32,6 @@ inline CLI::Validator number(double lo, double hi, bool lo_open = false, bool hi
       desc.str());
 }
 
-inline constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // > 0, finite.
 inline CLI::Validator positive() { return number(0, std::numeric_limits<double>::max(), true).description("POSITIVE"); }
 // >= 0, finite.
