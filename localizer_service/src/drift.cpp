@@ -55,9 +55,10 @@ struct DroneBlock {
 };
 
 // The GPS model in the fit's terms.
+// ss: the prior sigma of the drone's constant offset (learnt only where a reference observes it).
 struct Theta {
-  double sgm, tau, sw;
-  auto key() const { return std::make_tuple(sgm, tau, sw); }
+  double sgm, tau, sw, ss;
+  auto key() const { return std::make_tuple(sgm, tau, sw, ss); }
 };
 
 struct FitResult {
@@ -92,9 +93,7 @@ class Problem {
   }
   // Each drone's constant GPS offset beside the Gauss-Markov knots (a bias, the slow part of a walk
   // or of a drift of tau of minutes): what the ranges cannot see (they see the drift change within
-  // a GD's window), with a prior of the configured GPS level (weight slow_w); the ground references
-  // pin it.
-  double slow_w = 0;
+  // a GD's window), with a prior of sigma Theta::ss (Weights::slow_w); the ground references pin it.
 
   // Per-axis horizontal waypoint error left per measurement after the correction: the drift's
   // departure from the straight line within a knot interval (Brownian bridge, mean variance
@@ -129,7 +128,7 @@ class Problem {
 
   struct Weights {
     std::vector<double> sig;  // per range observation
-    double ground_w = 0, prior0 = 0, prior_step = 0, phi = 0;
+    double ground_w = 0, prior0 = 0, prior_step = 0, phi = 0, slow_w = 0;
   };
   Weights weights(const Theta& t) const {
     Weights w;
@@ -140,6 +139,7 @@ class Problem {
     w.phi = std::exp(-knot_spacing_s / t.tau);
     w.prior0 = 1 / (t.sgm * t.sgm);
     w.prior_step = 1 / (t.sgm * t.sgm * (1 - w.phi * w.phi));
+    w.slow_w = 1 / (t.ss * t.ss);
     return w;
   }
 
@@ -150,7 +150,7 @@ class Problem {
     for (size_t r = 0; r < R; ++r) c += 0.5 * survey_w[r] * seg(v, J + r).squaredNorm();
     for (size_t b = 0; b < J; ++b) c += 0.5 * bias_w * bias(v, b) * bias(v, b);
     for (const auto& [id, d] : drones)
-      c += 0.5 * slow_w * seg(v, d.slow).squaredNorm();
+      c += 0.5 * w.slow_w * seg(v, d.slow).squaredNorm();
     const double sq = std::sqrt(w.prior_step);
     for (const auto& [id, d] : drones) {
       c += 0.5 * w.prior0 * seg(v, d.offset).squaredNorm();
@@ -217,8 +217,8 @@ class Problem {
       g(ib) += bias_w * v(ib);
     }
     for (const auto& [id, d] : drones) {
-      add(d.slow, d.slow, slow_w * I);
-      g.segment<2>(static_cast<Eigen::Index>(2 * d.slow)) += slow_w * seg(v, d.slow);
+      add(d.slow, d.slow, w.slow_w * I);
+      g.segment<2>(static_cast<Eigen::Index>(2 * d.slow)) += w.slow_w * seg(v, d.slow);
     }
     for (const auto& [id, d] : drones) {
       add(d.offset, d.offset, w.prior0 * I);
@@ -312,15 +312,16 @@ class Problem {
     for (double s : w.sig) z -= std::log(s);
     z -= 2.0 * static_cast<double>(gobs.size()) * std::log(t.sw);
     for (const auto& [id, d] : drones)
-      z += std::log(w.prior0) + static_cast<double>(d.knots - 1) * std::log(w.prior_step);  // 2 axes / 2
+      z += std::log(w.prior0) + static_cast<double>(d.knots - 1) * std::log(w.prior_step) +
+           std::log(w.slow_w);  // each a 2-axis Gaussian prior's normaliser: 2 x 1/2 log weight
     out.log_evidence = std::isfinite(z) ? z : -std::numeric_limits<double>::infinity();
     return out;
   }
 };
 
 std::string fmt_model(const GpsModel& m) {
-  return detail::format("GPS model drift %.2f m tau %.0f s, white %.2f m", m.drift_sigma_m, m.correlation_s,
-                        m.white_sigma_m);
+  return detail::format("GPS model drift %.2f m tau %.0f s, white %.2f m, constant offset %.2f m",
+                        m.drift_sigma_m, m.correlation_s, m.white_sigma_m, m.slow_sigma_m);
 }
 
 }  // namespace
@@ -463,7 +464,6 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     d.slow = d.offset + d.knots;
     next_block += d.knots + 1;
   }
-  P.slow_w = 1 / (sigma_cfg * sigma_cfg);
   P.bias0 = static_cast<Eigen::Index>(2 * next_block);
   if (ap0.range_bias_sigma_m > 0) P.bias_w = 1 / (ap0.range_bias_sigma_m * ap0.range_bias_sigma_m);
   P.n = P.bias0 + (P.bias_w > 0 ? static_cast<Eigen::Index>(P.J) : 0);
@@ -509,27 +509,33 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
   const std::vector<double> sgm_grid = {0.03, 0.1, 0.2, 0.35, 0.5, 0.7, 1, 1.4, 2, 3};
   const std::vector<double> tau_grid = {1.0 / 6, 1.0 / 3, 1, 2, 4, 10, 30};
   const std::vector<double> sw_grid = {0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1, 1.4, 2};
-  Theta best{sigma_cfg, tau_cfg, 0.05 * sigma_cfg};
+  // The constant offset's level: the configured GPS level unless a reference observes the offset.
+  // Only then can the evidence weigh it (without one, the offset is the scene's translation, which
+  // nothing observes); a Gauss-Markov drift's reference then tells the offset is small, while a
+  // bias or a walk needs the full level.
+  const std::vector<double> ss_grid = {0.1, 0.3, 1};
+  Theta best{sigma_cfg, tau_cfg, 0.05 * sigma_cfg, sigma_cfg};
   if (start_model && start_model->drift_sigma_m > 0 && start_model->correlation_s > 0 &&
       start_model->white_sigma_m > 0)
-    best = {start_model->drift_sigma_m, start_model->correlation_s, start_model->white_sigma_m};
-  std::map<std::tuple<double, double, double>, FitResult> tried;
+    best = {start_model->drift_sigma_m, start_model->correlation_s, start_model->white_sigma_m,
+            P.R > 0 && start_model->slow_sigma_m > 0 ? start_model->slow_sigma_m : sigma_cfg};
+  std::map<std::tuple<double, double, double, double>, FitResult> tried;
   static const bool debug = std::getenv("UAVLOC_DRIFT_DEBUG") != nullptr;
   auto evaluate = [&](const Theta& t, const Eigen::VectorXd& from) -> const FitResult& {
     auto it = tried.find(t.key());
     if (it == tried.end()) {
       it = tried.emplace(t.key(), P.fit(t, from)).first;
       if (debug)
-        std::fprintf(stderr, "drift model: gm %.3f tau %.1f white %.3f: log Z %.2f%s (%d it)\n", t.sgm, t.tau,
-                     t.sw, it->second.log_evidence, it->second.converged ? "" : " not converged",
-                     it->second.iterations);
+        std::fprintf(stderr, "drift model: gm %.3f tau %.1f white %.3f offset %.3f: log Z %.2f%s (%d it)\n",
+                     t.sgm, t.tau, t.sw, t.ss, it->second.log_evidence,
+                     it->second.converged ? "" : " not converged", it->second.iterations);
     }
     return it->second;
   };
   FitResult best_fit = evaluate(best, x0);
   if (!best_fit.converged) {
     // From the per-GD fits the configured model must converge; if not, nothing else is trusted.
-    Theta cfg{sigma_cfg, tau_cfg, 0.05 * sigma_cfg};
+    Theta cfg{sigma_cfg, tau_cfg, 0.05 * sigma_cfg, sigma_cfg};
     best = cfg;
     best_fit = evaluate(cfg, x0);
     if (!best_fit.converged) return fail("the joint fit did not converge");
@@ -542,7 +548,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
       Theta coarse_best = best;
       for (double fg : {0.03, 0.2, 0.5, 1.0, 2.0})
         for (double fw : {0.05, 0.2, 0.5, 1.0}) {
-          const Theta t{fg * sigma_cfg, best.tau, fw * sigma_cfg};
+          const Theta t{fg * sigma_cfg, best.tau, fw * sigma_cfg, best.ss};
           const FitResult& r = evaluate(t, from);
           if (r.converged && r.log_evidence > best_fit.log_evidence + 1e-9) {
             best_fit = r;
@@ -553,8 +559,10 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     }
     for (int round = 0; round < 2; ++round) {
       bool moved = false;
-      for (int axis = 0; axis < 3; ++axis) {
-        const std::vector<double>& grid = axis == 0 ? sgm_grid : axis == 1 ? tau_grid : sw_grid;
+      const int axes = P.R > 0 ? 4 : 3;
+      for (int axis = 0; axis < axes; ++axis) {
+        const std::vector<double>& grid =
+            axis == 0 ? sgm_grid : axis == 1 ? tau_grid : axis == 2 ? sw_grid : ss_grid;
         const Eigen::VectorXd from = best_fit.x;
         Theta axis_best = best;
         for (double f : grid) {
@@ -562,6 +570,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
           if (axis == 0) t.sgm = f * sigma_cfg;
           if (axis == 1) t.tau = f * tau_cfg;
           if (axis == 2) t.sw = f * sigma_cfg;
+          if (axis == 3) t.ss = f * sigma_cfg;
           const FitResult& r = evaluate(t, from);
           if (r.converged && r.log_evidence > best_fit.log_evidence + 1e-9) {
             best_fit = r;
@@ -589,7 +598,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
   chi2 /= static_cast<double>(P.obs.size());
   if (chi2 > 4)
     return fail(detail::format("the joint model does not explain the ranges (chi2 %.1f per measurement "
-                               "under the best %s)", chi2, fmt_model({best.sgm, best.tau, best.sw}).c_str()));
+                               "under the best %s)", chi2, fmt_model({best.sgm, best.tau, best.sw, best.ss}).c_str()));
 
   // Covariance: at the learnt model with the drift's level at least the configured one, and at
   // least what a slow drift of that level (tau = the flight's length) would give. The ranges observe
@@ -642,8 +651,11 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
     }
     return out;
   };
+  // The offset's level too stays the configured one for the covariance: a learnt small offset
+  // sharpens the estimate, but three levels on one or two references are no measurement of it.
   Theta cov_model = best;
   cov_model.sgm = std::max(best.sgm, sigma_cfg);
+  cov_model.ss = std::max(best.ss, sigma_cfg);
   auto covs = covariances(cov_model);
   if (!covs) return fail("singular joint normal equations");
   double flight_s = 0;
@@ -687,7 +699,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
   out.iterations = best_fit.iterations;
   out.rms_residual_m = std::sqrt(rss / static_cast<double>(P.obs.size()));
   out.chi2_per_measurement = chi2;
-  out.model = {best.sgm, best.tau, best.sw};
+  out.model = {best.sgm, best.tau, best.sw, best.ss};
   out.log_evidence = best_fit.log_evidence;
   out.models_tried = static_cast<int>(tried.size());
   out.referenced = P.R > 0;

@@ -214,7 +214,7 @@ std::vector<GroundReference> Localizer::ground_references() const {
   return out;
 }
 
-void Localizer::update_drift() {
+void Localizer::update_drift(bool for_finals) {
   drift_dirty_ = false;
   drift_computed_ns_ = clock_.now_ns();
   if (!drift_enabled_) return;
@@ -228,17 +228,20 @@ void Localizer::update_drift() {
     in.push_back({id, prepared(gd, storage[i++]), ap});
     total += gd.measurements.size();
   }
-  // The GPS model is searched for the finals and whenever the data doubled since the last search;
-  // in between the last model is refitted (a search costs tens of fits).
+  // The GPS model is searched for the finals and, while flying, whenever the data doubled since the
+  // last search; in between the last model is refitted (a search costs tens of fits). After the
+  // finals, late data (the landed drone's last poses, a range stamped after DONE) refits the
+  // finals' model: a full search then would only delay a shutdown that may already be waiting.
   DriftParams dp = params_.drift;
   constexpr size_t kFirstSearch = 500;  // measurements: below, the configured model
-  const bool search = finalized_ || (total >= kFirstSearch && (!learnt_model_ || total >= 2 * learnt_at_measurements_));
+  const bool search = for_finals || (!finalized_ && total >= kFirstSearch &&
+                                     (!learnt_model_ || total >= 2 * learnt_at_measurements_));
   if (!search) dp.learn = false;
   drift_why_not_.clear();
   const std::vector<GroundReference> refs = ground_references();
   // The finals search from the configured model, not from the last provisional one: they then
   // depend on the data alone, not on when the provisional searches happened (a replay, a restart).
-  const GpsModel* start = !finalized_ && learnt_model_ ? &*learnt_model_ : nullptr;
+  const GpsModel* start = !for_finals && learnt_model_ ? &*learnt_model_ : nullptr;
   drift_ = estimate_drift(in, dp, refs, &drift_why_not_, start);
   if (drift_ && search && dp.learn) {
     learnt_model_ = drift_->model;
@@ -300,7 +303,7 @@ std::vector<EstimateUpdate> Localizer::poll() {
   if (mission_done_ && !finalized_ && now >= final_due_ns_ && quiet) {
     finalized_ = true;
     update_time_offset();
-    update_drift();
+    update_drift(/*for_finals=*/true);
     for (auto& [id, gd] : gds_)
       if (gd.info.owned) compute(gd, now, out);
     return out;

@@ -87,7 +87,29 @@ struct Scenario {
   std::string name;
   bool correlated;
   std::vector<std::string> sets;
+  bool field = false;  // the field-scale layout (field_scale) instead of the config's GDs and area
 };
+
+// A field rather than the testbed: 9 GDs on a 3 x 3 grid 100 m apart (beyond the radio's LoS range
+// of each other, so the drone ranges one or two at a time), a 10 minute scan. Where a GD's window
+// is a small part of the flight, the constant part of the GPS error over the whole flight and the
+// drift of the take-off and landing moments are different things: the class of failure a
+// testbed, where every GD is seen all flight long, cannot show.
+void field_scale(uavloc::config::StationConfig& cfg) {
+  cfg.clear_gd();
+  for (int i = 0; i < 9; ++i) {
+    auto* g = cfg.add_gd();
+    g->set_id("F" + std::to_string(i + 1));
+    g->set_uwb_address(0x1B01 + i);
+    g->set_x_m(20 + 100 * (i % 3));
+    g->set_y_m(20 + 100 * (i / 3));
+  }
+  auto* area = cfg.mutable_mission()->mutable_area();
+  area->set_x_min_m(-10);
+  area->set_x_max_m(250);
+  area->set_y_min_m(-10);
+  area->set_y_max_m(250);
+}
 
 // Every scenario has the drone on the ground for 10 s before takeoff and after landing, so the
 // localizer has ground samples at both ends.
@@ -111,6 +133,9 @@ const std::vector<Scenario>& mismatch_suite() {
       // Launched 6 m north; the autopilot's HOME is the launch point; the station config as shipped
       // (HOME from the config, the localizer assuming takeoff at HOME).
       {"launch-away-autopilot-home", true, {"simulation { launch_north_m: 6 autopilot_home_at_launch: true }"}},
+      // The same GPS error classes on a field (field_scale): Gauss-Markov and white.
+      {"field", true, {}, true},
+      {"field-white", false, {"simulation { noise: WHITE }"}, true},
   };
   return suite;
 }
@@ -466,6 +491,7 @@ int run_suite(const uavloc::config::StationConfig& base, Options o) {
   std::vector<std::string> failed_where;
   for (const Scenario* sc : chosen) {
     auto cfg = base;
+    if (sc->field) field_scale(cfg);
     merge(cfg, {kGroundDwell});
     merge(cfg, sc->sets);
     for (double h : o.heights) {
@@ -496,7 +522,7 @@ int run_suite(const uavloc::config::StationConfig& base, Options o) {
         };
         check(r_over_lsq <= 1.1, "robust / lsq mean error", r_over_lsq, 1.1);
         if (sc->correlated) check(r_over_omni <= 0.5, "robust / omni mean error", r_over_omni, 0.5);
-        if (sc->name == "gps-white") check(r.rms_over_crb() <= 1.2, "robust RMSE / CRB", r.rms_over_crb(), 1.2);
+        if (sc->name == "gps-white" || sc->name == "field-white") check(r.rms_over_crb() <= 1.2, "robust RMSE / CRB", r.rms_over_crb(), 1.2);
         check(r.coverage >= 0.93, "robust 95 % region coverage", r.coverage, 0.93);
         check(l.coverage >= 0.93, "lsq 95 % region coverage", l.coverage, 0.93);
         if (any) failed_where.push_back(where);

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "scan_fixture.hpp"
@@ -240,6 +241,53 @@ TEST(Drift, AGaussMarkovGpsIsLearntAsADrift) {
   }
 }
 
+// A Gauss-Markov GPS's references are the drift of those moments, not a constant offset; a biased
+// GPS's are the offset. With references at both ends the evidence weighs the offset's level (a prior
+// of the full level let the offset take half of each reference of a drifting GPS and move every
+// GD): lower for the drift than for a real offset, never above the configured. Without a reference
+// nothing observes the offset, and its level stays the configured.
+TEST(Drift, TheConstantOffsetsLevelIsLearntWhereAReferenceObservesIt) {
+  const double configured = rolling_sigma_m(DriftFlight(1).params);
+  auto both_ends = [](const DriftFlight& f, const std::function<Eigen::Vector2d(int64_t)>& gps) {
+    std::vector<GroundReference> refs(2);
+    refs[0] = {"drone1", "before takeoff", {}, 0.01};
+    refs[1] = {"drone1", "after landing", {}, 0.01};
+    const int64_t t_end = static_cast<int64_t>(f.drift.size() - 1) * kStepNs;  // the last waypoint
+    for (int i = 0; i < 100; ++i) {
+      refs[0].samples.emplace_back(-i * kStepNs, gps(0));
+      refs[1].samples.emplace_back(t_end + i * kStepNs, gps(t_end));
+    }
+    return refs;
+  };
+  double drifting = 0, biased = 0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const DriftFlight f(seed);
+    const auto track = estimate_drift(f.refs(), drift_params(),
+                                      both_ends(f, [&](int64_t t) { return f.drift[static_cast<size_t>(t / kStepNs)]; }));
+    ASSERT_TRUE(track) << seed;
+    EXPECT_NE(track->note.find("constant offset"), std::string::npos) << track->note;
+    EXPECT_LE(track->model.slow_sigma_m, configured) << seed;
+    EXPECT_LT(rms(f.robust_errors(&*track)), 0.15) << seed << " " << track->note;
+    drifting += track->model.slow_sigma_m / 3;
+    const auto blind = estimate_drift(f.refs(), drift_params());
+    ASSERT_TRUE(blind) << seed;
+    EXPECT_DOUBLE_EQ(blind->model.slow_sigma_m, configured) << seed << " " << blind->note;
+
+    DriftFlight b(seed, 0, 0.05);  // no drift: a constant offset of 0.43 m
+    const Eigen::Vector2d offset(0.35, -0.25);
+    for (size_t j = 0; j < b.gds.size(); ++j)
+      for (Measurement& m : b.measured[j]) {
+        m.waypoint_m.head<2>() += offset;
+        m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), b.gds[j].z());
+      }
+    const auto bt = estimate_drift(b.refs(), drift_params(), both_ends(b, [&](int64_t) { return offset; }));
+    ASSERT_TRUE(bt) << seed;
+    for (const auto& e : b.robust_errors(&*bt)) EXPECT_LT(e.norm(), 0.05) << seed << " " << bt->note;
+    biased += bt->model.slow_sigma_m / 3;
+  }
+  EXPECT_LT(drifting, 0.8 * biased) << "drifting GPS: mean level " << drifting << ", biased " << biased;
+}
+
 // The drone launched 6 m from the take-off point the localizer was told: the reference cannot be
 // GPS error; it is dropped and said so, and the estimates are not pulled 6 m.
 TEST(Drift, AReferenceTheGpsModelCannotExplainIsDropped) {
@@ -462,6 +510,31 @@ TEST_F(LocalizerDrift, TheGroundPosesBeforeTakeoffAndAfterLandingAreTheReference
   Localizer no_fix(infos(true), params, clock2);
   feed(no_fix, clock2);
   EXPECT_TRUE(no_fix.ground_references().empty());
+}
+
+// After the finals, late data (a range of the flight that arrives after them, the landed drone's
+// last poses) refits the finals' GPS model instead of searching it again (tens of fits, while a
+// shutdown may be waiting).
+TEST_F(LocalizerDrift, LateDataAfterTheFinalsRefitsTheFinalsModel) {
+  FakeClock clock{kT0};
+  Localizer loc(infos(true), params, clock);
+  feed(loc, clock);
+  ASSERT_EQ(finals(loc, clock).size(), flight.gds.size());
+  ASSERT_TRUE(loc.drift());
+  EXPECT_GT(loc.drift()->models_tried, 1);
+  const GpsModel model = loc.drift()->model;
+  const Measurement& late = flight.measured[0][flight.measured[0].size() / 2];
+  loc.add_range(Range{"drone1", late.gd_id, kT0 + late.stamp_ns + 1, late.slant_m, 100});
+  clock.advance(std::chrono::seconds(1001));  // one provisional period (1000 s here)
+  const auto updates = loc.poll();
+  EXPECT_FALSE(updates.empty());
+  for (const auto& u : updates) EXPECT_EQ(u.status, Status::kFinal) << u.gd_id;
+  ASSERT_TRUE(loc.drift());
+  EXPECT_EQ(loc.drift()->models_tried, 1);
+  EXPECT_EQ(loc.drift()->model.drift_sigma_m, model.drift_sigma_m);
+  EXPECT_EQ(loc.drift()->model.correlation_s, model.correlation_s);
+  EXPECT_EQ(loc.drift()->model.white_sigma_m, model.white_sigma_m);
+  EXPECT_EQ(loc.drift()->model.slow_sigma_m, model.slow_sigma_m);
 }
 
 // A shard publishes its own GDs only, but corrects with the drift of all of them: its estimates

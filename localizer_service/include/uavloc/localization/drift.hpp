@@ -28,7 +28,10 @@
 // noise of sigma_w per pose; (sigma_gm, tau, sigma_w) maximise the Laplace approximation of the
 // marginal likelihood (the evidence) over a grid around the configured values, by coordinate
 // search. A white GPS then learns sigma_gm ~ 0 (no drift to correct, lsq-like weighting), a slowly
-// drifting one a long tau. Without any reference the common translation rests on the prior, whose
+// drifting one a long tau. Where a ground reference observes the constant offset c, its prior
+// level (0.1, 0.3 or 1 x the configured) is learnt too: a Gauss-Markov GPS's references are the
+// drift of those moments, and a prior of the full level let c take half of them, moving every GD
+// (a 16-GD field: robust 0.23 m against lsq's 0.13); the covariance keeps the configured level. Without any reference the common translation rests on the prior, whose
 // level the ranges cannot observe: the covariance then uses max(learnt, configured) sigma_gm.
 //
 // Each GD's module may have a constant range offset (AlgorithmParams::range_bias_sigma_m > 0): one
@@ -57,6 +60,7 @@ struct GpsModel {
   double drift_sigma_m = 0;  // stationary sigma of the Gauss-Markov part
   double correlation_s = 30;  // its correlation time tau
   double white_sigma_m = 0;  // independent per pose
+  double slow_sigma_m = 0;   // prior sigma of the drone's constant offset (learnt with a reference)
 };
 
 struct DriftParams {

@@ -116,7 +116,7 @@ class Localizer {
   const std::optional<TimeOffset>& time_offset() const { return time_offset_; }
 
   // Re-estimates the drones' drift from every GD's measurements now (poll() does it when due).
-  void update_drift();
+  void update_drift(bool for_finals = false);  // for_finals: search the GPS model from the configured one
   const std::optional<DriftTrack>& drift() const { return drift_; }
   // The ground references (takeoff_at_home): per drone seen airborne, its ground phase before
   // takeoff and, once landed, the one after landing.
