@@ -2,8 +2,10 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,48 @@ Residuals residuals(const std::vector<const Measurement*>& ms, const Eigen::Vect
 double fitted_sigma2(double rss, size_t n, const AlgorithmParams& params) {
   const double floor = params.eps_s_m / 2;
   return n > 2 ? std::max(rss / static_cast<double>(n - 2), floor * floor) : floor * floor;
+}
+
+// The covariance of the fit's score sum_i J_i r_i when the residuals are correlated in time (a GPS
+// error that drifts or steps moves the waypoints of successive measurements alike): Newey and
+// West's estimator (Bartlett kernel) over the scores in time order, with Andrews' (1991) AR(1)
+// plug-in bandwidth. Independent residuals give about sum_i J_i J_i^T r_i^2, i.e. the classic
+// sigma^2 J^T J; correlated ones more. (J^T J)^-1 Omega (J^T J)^-1 is then the sandwich covariance.
+Eigen::Matrix2d score_covariance_hac(const std::vector<const Measurement*>& ms, const Residuals& res) {
+  const auto n = static_cast<Eigen::Index>(ms.size());
+  std::vector<Eigen::Index> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return ms[static_cast<size_t>(a)]->stamp_ns < ms[static_cast<size_t>(b)]->stamp_ns;
+  });
+  Eigen::MatrixXd z(n, 2);
+  for (Eigen::Index k = 0; k < n; ++k) z.row(k) = res.J.row(order[static_cast<size_t>(k)]) * res.r(order[static_cast<size_t>(k)]);
+  // Andrews' AR(1) rule, per score component: alpha = sum 4 rho^2 s^4 / ((1-rho)^6 (1+rho)^2)
+  // over sum s^4 / (1-rho)^4, bandwidth 1.1447 (alpha n)^(1/3).
+  double num = 0, den = 0;
+  for (int a = 0; a < 2; ++a) {
+    double sxy = 0, sxx = 0;
+    for (Eigen::Index k = 1; k < n; ++k) {
+      sxy += z(k, a) * z(k - 1, a);
+      sxx += z(k - 1, a) * z(k - 1, a);
+    }
+    if (!(sxx > 0)) continue;
+    const double rho = std::clamp(sxy / sxx, -0.97, 0.97);
+    double e2 = 0;
+    for (Eigen::Index k = 1; k < n; ++k) e2 += std::pow(z(k, a) - rho * z(k - 1, a), 2);
+    const double s2 = e2 / static_cast<double>(n - 1);
+    num += 4 * rho * rho * s2 * s2 / (std::pow(1 - rho, 6) * std::pow(1 + rho, 2));
+    den += s2 * s2 / std::pow(1 - rho, 4);
+  }
+  const double alpha = den > 0 ? num / den : 0;
+  const auto lags = std::min<Eigen::Index>(
+      n - 1, static_cast<Eigen::Index>(std::floor(1.1447 * std::cbrt(alpha * static_cast<double>(n)))));
+  Eigen::Matrix2d omega = z.transpose() * z;
+  for (Eigen::Index l = 1; l <= lags; ++l) {
+    const Eigen::Matrix2d gamma = z.bottomRows(n - l).transpose() * z.topRows(n - l);
+    omega += (1 - static_cast<double>(l) / static_cast<double>(lags + 1)) * (gamma + gamma.transpose());
+  }
+  return omega * static_cast<double>(n) / static_cast<double>(std::max<Eigen::Index>(n - 2, 1));
 }
 
 struct GaussNewton {
@@ -187,7 +231,17 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
   // Rolling error: per-axis sigma of a 2-D Gaussian within gamma_d 95 % of the time.
   const double sigma_roll = params.gamma_d_m / std::sqrt(-2.0 * std::log(0.05));
   const Eigen::Matrix2d JtJ_inv = JtJ.inverse();
-  e.cov_m2 = sigma2 * JtJ_inv + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
+  // The fit's own part: the classic sigma^2 (J^T J)^-1, or the sandwich where the residuals are
+  // correlated in time and say more (the larger along every direction: the classic's floor stays).
+  Eigen::Matrix2d fit_cov = sigma2 * JtJ_inv;
+  {
+    const Eigen::Matrix2d hac = JtJ_inv * score_covariance_hac(ms, res) * JtJ_inv;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> extra(0.5 * (hac + hac.transpose()) - fit_cov);
+    const Eigen::Vector2d lambda = extra.eigenvalues().cwiseMax(0.0);
+    if (lambda.allFinite())
+      fit_cov += extra.eigenvectors() * lambda.asDiagonal() * extra.eigenvectors().transpose();
+  }
+  e.cov_m2 = fit_cov + sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
   // Systematic range errors the fit cannot see in its residuals (a module's constant offset b, a
   // scale k common to every range): the estimate moves by (J^T J)^-1 J^T times the ranges' shift
   // (1 b, s k), so each prior's variance enters along that direction.

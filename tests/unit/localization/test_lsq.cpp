@@ -4,6 +4,10 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 #include "scan_fixture.hpp"
 #include "uavloc/localization/lsq.hpp"
 
@@ -207,7 +211,8 @@ TEST(Lsq, SkipsNonFiniteMeasurements) {
 }
 
 // A constant offset on every range of a GD seen from one side moves lsq's estimate, and its
-// residuals cannot show it: with range_bias_sigma_m the region carries it (and a common scale).
+// residuals show only part of it (the correlation-aware region grows, not enough to be sure): with
+// range_bias_sigma_m the region carries it (and a common scale).
 TEST(Lsq, TheRegionCarriesSystematicRangeErrors) {
   const Eigen::Vector3d gd(0, 0, 1);
   std::vector<Eigen::Vector3d> one_side;
@@ -226,9 +231,60 @@ TEST(Lsq, TheRegionCarriesSystematicRangeErrors) {
   EXPECT_EQ(plain.xy_m, carried.xy_m);  // the estimate is the same, the region is not
   const Eigen::Vector2d e = carried.xy_m - gd.head<2>();
   EXPECT_GT(e.norm(), 0.03) << "the offset must move a one-sided estimate";
-  EXPECT_GT(e.transpose() * plain.cov_m2.inverse() * e, 5.991);
-  EXPECT_LT(e.transpose() * carried.cov_m2.inverse() * e, 5.991);
+  EXPECT_GT(e.transpose() * plain.cov_m2.inverse() * e, 1.0);  // well outside its 1-sigma ellipse
+  EXPECT_LT(e.transpose() * carried.cov_m2.inverse() * e, 1.0);
   EXPECT_GT(carried.bound_m, plain.bound_m);
+}
+
+// Waypoint errors that drift in time (a GPS error correlated over tens of seconds) move successive
+// measurements alike, which the classic sigma^2 (J^T J)^-1 takes for independent errors: the
+// region grows from the residuals' correlation in time (Newey-West), while the very same errors
+// shuffled in time leave it near the classic one.
+TEST(Lsq, TheRegionGrowsWhenTheResidualsAreCorrelatedInTime) {
+  const Eigen::Vector3d gd(15, 0, 1);
+  const auto clean = measure(scan_waypoints(), gd, 40, 0.02, 5);
+  ASSERT_GT(clean.size(), 200u);
+  std::vector<Eigen::Vector2d> drift;
+  for (const Measurement& m : clean) {
+    const double t = static_cast<double>(m.stamp_ns) * 1e-9;
+    drift.emplace_back(0.3 * std::sin(2 * M_PI * t / 40), 0.3 * std::cos(2 * M_PI * t / 30));
+  }
+  auto with = [&](const std::vector<Eigen::Vector2d>& errors) {
+    std::vector<Measurement> ms = clean;
+    for (size_t i = 0; i < ms.size(); ++i) {
+      ms[i].waypoint_m.head<2>() += errors[i];
+      ms[i].ground_m = ground_distance_m(ms[i].slant_m, ms[i].waypoint_m.z(), gd.z());
+    }
+    return ms;
+  };
+  std::vector<Eigen::Vector2d> shuffled = drift;
+  std::mt19937 rng(11);
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  const AlgorithmParams p = params_for(gd);  // gamma_d 0: the fit's own part alone
+  const Estimate correlated = expect_localized(lsq(with(drift), p));
+  const Estimate independent = expect_localized(lsq(with(shuffled), p));
+  EXPECT_GT(correlated.cov_m2.trace(), 3 * independent.cov_m2.trace());
+  const Eigen::Vector2d e = correlated.xy_m - gd.head<2>();
+  EXPECT_LT(e.transpose() * correlated.cov_m2.inverse() * e, 5.991) << e.transpose();
+
+  // Independent errors: the classic covariance, up to the estimator's own noise.
+  const auto ms = with(shuffled);
+  double rss = 0;
+  Eigen::Matrix2d jtj = Eigen::Matrix2d::Zero();
+  const Eigen::Vector3d at(independent.xy_m.x(), independent.xy_m.y(), gd.z());
+  size_t n = 0;
+  for (const Measurement& m : ms) {
+    if (m.ground_m < p.min_ground_distance_m) continue;
+    const Eigen::Vector3d d = at - m.waypoint_m;
+    const double r = d.norm() - m.slant_m;
+    rss += r * r;
+    const Eigen::Vector2d j = d.head<2>() / d.norm();
+    jtj += j * j.transpose();
+    ++n;
+  }
+  const Eigen::Matrix2d classic = rss / static_cast<double>(n - 2) * jtj.inverse();
+  EXPECT_LT(independent.cov_m2.trace(), 1.6 * classic.trace());
+  EXPECT_GE(independent.cov_m2.trace(), classic.trace() * (1 - 1e-9));
 }
 
 TEST(Registry, FindsAlgorithmsByName) {
