@@ -345,7 +345,9 @@ int main(int argc, char** argv) {
   add_common_options(app, o.common);
   app.add_option("--url", o.url, "MAVLink link: udpin://ADDR:PORT (listen), udpout://HOST:PORT, tcp://HOST:PORT (client, reconnects), "
                  "serial://DEVICE:BAUD (reopens after unplug) (default: config drone.mavlink_url)");
-  app.add_option("--drone", o.drone, "Drone id in DronePose (default: the config's first drone)");
+  app.add_option("--drone", o.drone,
+                 "Drone id in DronePose; its config entry gives the link, sysid, HOME source, signing "
+                 "and heartbeat settings (default: the config's first drone)");
   app.add_option("--sysid", o.sysid, "Autopilot system id to follow (default: config, 0 = first autopilot heard)")
       ->check(uavloc::cli::range(0, 255));
   app.add_option("--heartbeat-timeout", o.heartbeat_timeout_s,
@@ -367,7 +369,7 @@ int main(int argc, char** argv) {
   return run_main("gateway-mavlink", [&] {
     const auto cfg = config::load(o.common.config_path);
     Service svc("gateway-mavlink", o.common, cfg, shutdown);
-    Gateway gw(svc, o, cfg.drone(0));
+    Gateway gw(svc, o, drone_or_first(cfg, o.drone, "MAVLink settings"));
     std::thread io([&] {
       try {
         gw.run_io();

@@ -40,18 +40,6 @@ struct Options {
   std::string epoch_clock;     // "on"/"off"; empty: config drone.uwb_epoch_clock
 };
 
-// The config drone this gateway serves: the one with id `id`, else the first.
-const config::Drone& pick_drone(const config::StationConfig& cfg, const std::string& id) {
-  for (const auto& d : cfg.drone()) {
-    if (d.id() == id) return d;
-  }
-  if (!id.empty()) {
-    spdlog::info("drone '{}' is not in the config; using the UWB settings of drone '{}'", id,
-                 cfg.drone(0).id());
-  }
-  return cfg.drone(0);
-}
-
 // Publishes mapped ranges; called on the device thread.
 class RangePublisher {
  public:
@@ -93,7 +81,7 @@ void mirror(Health& h, uwb::Mode mode, const uwb::StreamStats& stats, const uwb:
 
 int run(const Options& o, ShutdownSignal& shutdown) {
   const auto cfg = config::load(o.common.config_path);
-  const config::Drone& drone = pick_drone(cfg, o.drone);
+  const config::Drone& drone = drone_or_first(cfg, o.drone, "UWB settings");
   const std::string drone_id = o.drone.empty() ? drone.id() : o.drone;
 
   uwb::LinkOptions lo;

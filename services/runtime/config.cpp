@@ -266,6 +266,12 @@ double gamma_h_m(const StationConfig& c) {
                                          : paper_gammas(c.mission().altitude_m()).second;
 }
 
+const Drone* find_drone(const StationConfig& c, std::string_view id) {
+  for (const Drone& d : c.drone())
+    if (d.id() == id) return &d;
+  return nullptr;
+}
+
 double gd_height_m(const StationConfig& c, const GroundDevice& gd) {
   return gd.has_z_m() ? gd.z_m() : c.mission().gd_height_m();
 }

@@ -43,6 +43,15 @@ std::string security_dir(const CommonOptions& o, const config::StationConfig& cf
   return cfg.dds().security_dir();
 }
 
+const config::Drone& drone_or_first(const config::StationConfig& cfg, const std::string& id,
+                                    const char* settings) {
+  if (const config::Drone* d = config::find_drone(cfg, id)) return *d;
+  if (!id.empty())
+    spdlog::warn("drone '{}' is not in the config; using the {} of its first drone '{}'", id, settings,
+                 cfg.drone(0).id());
+  return cfg.drone(0);
+}
+
 namespace {
 
 // Debian ships the DDS Security plugins in a subdirectory of libddsc's (libddsc0debian/); other

@@ -28,3 +28,9 @@ add_test(NAME interop_mavlink_udp_garbage COMMAND ${_interop} --link udp --domai
 add_test(NAME interop_mavlink_serial_garbage COMMAND ${_interop} --link serial --domain 58 --garbage)
 set_tests_properties(interop_mavlink_udp_garbage interop_mavlink_serial_garbage PROPERTIES
   LABELS interop TIMEOUT 120 ENVIRONMENT "${UAVLOC_TEST_ENV}")
+
+# --drone picks the config's entry (issue 13): URL, HOME source and heartbeat timeout from the
+# second drone of a config with two, no link flags.
+add_test(NAME interop_mavlink_drone_from_config COMMAND ${_interop} --link udp --domain 59 --port 14759 --drone-from-config)
+set_tests_properties(interop_mavlink_drone_from_config PROPERTIES
+  LABELS interop TIMEOUT 120 ENVIRONMENT "${UAVLOC_TEST_ENV}")

@@ -240,7 +240,13 @@ def main():
     ap.add_argument("--garbage", action="store_true",
                     help="a false start (garbage with a start byte) before every 5th position; every position "
                          "must still arrive")
+    ap.add_argument("--drone-from-config", action="store_true",
+                    help="no link flags: the gateway takes URL, HOME source and heartbeat timeout from the "
+                         "entry of --drone pymav2, the second drone of a config with two")
     args = ap.parse_args()
+    if args.drone_from_config and (args.link != "udp" or args.signing != "none"):
+        ap.error("--drone-from-config needs --link udp and no --signing")
+    drone_id = "pymav2" if args.drone_from_config else "pymav1"
     if args.signing != "none" and args.link != "udp":
         ap.error("--signing needs --link udp")
     expect_poses = args.signing in ("none", "signed", "accept-unsigned")
@@ -298,9 +304,20 @@ def main():
                 gw_args.append("--require-signing")
             ap_key = {"signed": gw_key, "wrong-key": os.urandom(32)}.get(args.signing)
         gw_log = open(f"{work}/gateway.log", "w")
-        gw = subprocess.Popen([f"{args.bin}/uavloc-gateway-mavlink", "--domain", str(args.domain), "--url", gw_url,
-                               "--home-from-autopilot", "--heartbeat-timeout", str(HEARTBEAT_TIMEOUT_S),
-                               "--drone", "pymav1", *gw_args], stdout=gw_log, stderr=subprocess.STDOUT)
+        if args.drone_from_config:
+            # The first drone's entry would listen elsewhere, take HOME from the config and time out
+            # after 3 s: only the second's settings make this flight work.
+            with open(f"{work}/station.pbtxt", "w") as f:
+                f.write('home { lat_deg: %.9f lon_deg: %.9f alt_m: %.3f }\n' % HOME +
+                        'gd { id: "GD1" uwb_address: 0x1A01 x_m: 0 y_m: 0 }\n'
+                        f'drone {{ id: "other" mavlink_url: "udpin://127.0.0.1:{args.port + 40}" }}\n'
+                        f'drone {{ id: "pymav2" mavlink_url: "{gw_url}" home_from_autopilot: true '
+                        f'heartbeat_timeout_s: {HEARTBEAT_TIMEOUT_S} }}\n')
+            link_args = ["--config", f"{work}/station.pbtxt"]
+        else:
+            link_args = ["--url", gw_url, "--home-from-autopilot", "--heartbeat-timeout", str(HEARTBEAT_TIMEOUT_S)]
+        gw = subprocess.Popen([f"{args.bin}/uavloc-gateway-mavlink", "--domain", str(args.domain), *link_args,
+                               "--drone", drone_id, *gw_args], stdout=gw_log, stderr=subprocess.STDOUT)
         procs.append(gw)
 
         autopilot = Autopilot(args.link, ap_target, args.timesync, ap_key)
@@ -435,7 +452,7 @@ def main():
                 failures.append(f"pose seq {s['seq']}: ENU {err * 100:.2f} cm from the track point")
             if s["stamp_ns"] > arr:
                 failures.append(f"pose seq {s['seq']}: stamp after its arrival")
-            if s["fix_type"] != 3 or not s["armed"] or s["drone_id"] != "pymav1":
+            if s["fix_type"] != 3 or not s["armed"] or s["drone_id"] != drone_id:
                 failures.append(f"pose seq {s['seq']}: fix {s['fix_type']} armed {s['armed']} id {s['drone_id']}")
             if args.link == "udp" and (s["h_acc_m"] is None or abs(s["h_acc_m"] - 0.8) > 1e-6):
                 failures.append(f"pose seq {s['seq']}: h_acc {s['h_acc_m']}, sent 0.8 m")

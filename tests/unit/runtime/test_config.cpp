@@ -37,6 +37,16 @@ TEST(Config, EmbeddedDefaultIsThePaperTestbed) {
   EXPECT_EQ(std::string(embedded_default_text()), testbed_text());
 }
 
+TEST(Config, FindDroneByIdOrNull) {
+  const auto c = parse(testbed_text() + "drone { id: \"drone2\" mavlink_url: \"udpin://127.0.0.1:14560\" sysid: 2 }\n",
+                       "site.pbtxt");
+  ASSERT_NE(find_drone(c, "drone2"), nullptr);
+  EXPECT_EQ(find_drone(c, "drone2")->sysid(), 2u);
+  EXPECT_EQ(find_drone(c, "drone1"), &c.drone(0));
+  EXPECT_EQ(find_drone(c, "drone3"), nullptr);
+  EXPECT_EQ(find_drone(c, ""), nullptr);
+}
+
 TEST(Config, PaperGammasFollowAltitude) {
   auto c = load("");
   EXPECT_DOUBLE_EQ(gamma_d_m(c), 0.8);

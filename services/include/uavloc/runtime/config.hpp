@@ -35,4 +35,7 @@ double gamma_d_m(const StationConfig& c);  // rolling accuracy (paper's table fo
 double gamma_h_m(const StationConfig& c);  // altitude accuracy
 double gd_height_m(const StationConfig& c, const GroundDevice& gd);
 
+// The drone with that id, or nullptr.
+const Drone* find_drone(const StationConfig& c, std::string_view id);
+
 }  // namespace uavloc::config

@@ -60,6 +60,11 @@ dds::Participant open_participant(const std::string& kind, const std::string& se
 dds::Participant open_participant(const std::string& kind, const std::string& service_id, dds_domainid_t domain,
                                   const std::string& security_dir = "");
 
+// The config drone a gateway serves: the one with id `id` (--drone), or, for an empty id or one the
+// config lacks, the first (a missing id is logged once, naming what is taken from the first).
+const config::Drone& drone_or_first(const config::StationConfig& cfg, const std::string& id,
+                                    const char* settings);
+
 // Sets up spdlog (stderr, level by name: trace debug info warn error critical off).
 void setup_logging(const std::string& level, const std::string& kind);
 
