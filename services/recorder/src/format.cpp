@@ -23,6 +23,28 @@ constexpr TopicName kTopics[] = {
     {Record::kServiceHealth, "ServiceHealth"},
 };
 
+// The CRC-32C table (reflected polynomial 0x82F63B78), built once.
+struct Crc32cTable {
+  uint32_t t[256];
+  Crc32cTable() {
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ ((c & 1) ? 0x82F63B78u : 0u);
+      t[i] = c;
+    }
+  }
+};
+
+void append_le32(std::string& out, uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+
+uint32_t le32(const char* p) {
+  uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<uint8_t>(p[i]);
+  return v;
+}
+
 void append_varint(std::string& out, uint64_t v) {
   while (v >= 0x80) {
     out.push_back(static_cast<char>((v & 0x7F) | 0x80));
@@ -32,6 +54,13 @@ void append_varint(std::string& out, uint64_t v) {
 }
 
 }  // namespace
+
+uint32_t crc32c(std::string_view bytes, uint32_t crc) {
+  static const Crc32cTable table;
+  crc = ~crc;
+  for (const char ch : bytes) crc = table.t[(crc ^ static_cast<uint8_t>(ch)) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
 
 std::string_view topic_name(Record::SampleCase c) {
   for (const auto& t : kTopics)
@@ -94,6 +123,7 @@ void Writer::put(const google::protobuf::MessageLite& m) {
   buf_.resize(at + n);
   if (!m.SerializeToArray(buf_.data() + at, static_cast<int>(n)))
     throw std::runtime_error(path_ + ": cannot serialize a " + m.GetTypeName());
+  append_le32(buf_, crc32c(std::string_view(buf_).substr(at, n)));
 }
 
 void Writer::write(const Record& r) {
@@ -150,11 +180,20 @@ Reader::Reader(const std::string& path) : path_(path), in_(path, std::ios::binar
                       " bytes; the recorder stopped before writing it)");
   if (!header_.ParseFromString(body_))
     throw FormatError(path + ": not a uavloc recording (the header at byte 8 does not parse)");
-  if (header_.format_version() != kFormatVersion)
+  if (header_.format_version() < kOldestFormatVersion || header_.format_version() > kFormatVersion)
     throw FormatError(path + ": format version " + std::to_string(header_.format_version()) +
-                      " is not supported (this build reads version " +
-                      std::to_string(kFormatVersion) + ")");
+                      " is not supported (this build reads versions " + std::to_string(kOldestFormatVersion) +
+                      " to " + std::to_string(kFormatVersion) + ")");
   offset_ += nb + n;
+  if (checksummed()) {
+    char crc[4];
+    in_.read(crc, sizeof crc);
+    if (in_.gcount() != sizeof crc)
+      throw FormatError(path + ": cut short inside the header's checksum (" + std::to_string(size_) + " bytes)");
+    if (le32(crc) != crc32c(body_))
+      throw FormatError(path + ": the header's checksum does not match its bytes (the file is damaged)");
+    offset_ += sizeof crc;
+  }
 }
 
 Reader::Varint Reader::read_varint(uint64_t& v, uint64_t& nbytes) {
@@ -207,13 +246,34 @@ bool Reader::next(Record& out) {
                std::to_string(records_) + " complete records (was the recorder killed?)";
     return false;
   }
+  uint64_t crc_bytes = 0;
+  if (checksummed()) {
+    char crc[4];
+    in_.read(crc, sizeof crc);
+    crc_bytes = static_cast<uint64_t>(in_.gcount());
+    if (crc_bytes != sizeof crc) {
+      done_ = true;
+      truncated_ = true;
+      warning_ = path_ + ": cut short at byte " + std::to_string(at) + ": the last record's checksum has " +
+                 std::to_string(crc_bytes) + " of its 4 bytes; read " + std::to_string(records_) +
+                 " complete records (was the recorder killed?)";
+      return false;
+    }
+    const uint32_t want = le32(crc), got_crc = crc32c(body_);
+    if (want != got_crc) {
+      char why[96];
+      std::snprintf(why, sizeof why, "checksum mismatch (CRC-32C %08x stored, %08x computed over its %llu bytes)",
+                    want, got_crc, static_cast<unsigned long long>(n));
+      corrupt(at, why);
+    }
+  }
   out.Clear();
   if (!out.ParseFromString(body_)) corrupt(at, "the " + std::to_string(n) + " bytes do not parse");
   if (out.sample_case() == Record::SAMPLE_NOT_SET) corrupt(at, "no sample in the record");
   if (topic_name(out.sample_case()) != out.topic())
     corrupt(at, "topic '" + out.topic().substr(0, 64) + "' does not match its " +
                     std::string(topic_name(out.sample_case())) + " sample");
-  offset_ = at + nb + n;
+  offset_ = at + nb + n + crc_bytes;
   ++records_;
   return true;
 }

@@ -12,6 +12,7 @@
 namespace uavloc::recording {
 namespace {
 
+using ::testing::AnyOf;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
@@ -81,7 +82,7 @@ std::vector<uint64_t> write_ranges(const std::string& path, int n) {
     const uint64_t n = m.ByteSizeLong();
     uint64_t v = 1;
     for (uint64_t x = n; x >= 0x80; x >>= 7) ++v;
-    return v + n;
+    return v + n + 4;  // + the CRC-32C
   };
   Header h = test_header();
   h.set_format_version(kFormatVersion);
@@ -92,6 +93,25 @@ std::vector<uint64_t> write_ranges(const std::string& path, int n) {
   }
   at.push_back(off);
   return at;
+}
+
+// varint length, the bytes, their CRC-32C: one header or record of format version 2 (`crc` false:
+// version 1's bare delimited form).
+std::string framed(const std::string& body, bool crc = true) {
+  std::string out;
+  for (uint64_t v = body.size(); ; v >>= 7) {
+    if (v < 0x80) {
+      out.push_back(static_cast<char>(v));
+      break;
+    }
+    out.push_back(static_cast<char>((v & 0x7F) | 0x80));
+  }
+  out += body;
+  if (crc) {
+    const uint32_t c = crc32c(body);
+    for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((c >> (8 * i)) & 0xFF));
+  }
+  return out;
 }
 
 std::string error_of(const std::function<void()>& fn) {
@@ -222,13 +242,71 @@ TEST(RecordingFormat, UnsupportedVersionIsRefused) {
   TempDir d;
   const auto path = d.file("a.uavlog");
   Header h = test_header();
-  h.set_format_version(2);
-  std::string bytes(kMagic);
-  const std::string body = h.SerializeAsString();
-  bytes.push_back(static_cast<char>(body.size()));  // < 128
-  bytes += body;
+  h.set_format_version(kFormatVersion + 1);
+  spit(path, std::string(kMagic) + framed(h.SerializeAsString()));
+  EXPECT_THAT(error_of([&] { Reader r(path); }),
+              HasSubstr("format version " + std::to_string(kFormatVersion + 1) + " is not supported"));
+}
+
+// RFC 3720 (iSCSI) B.4's CRC-32C test vectors and the common check value.
+TEST(RecordingFormat, Crc32cMatchesThePublishedVectors) {
+  EXPECT_EQ(crc32c("123456789"), 0xE3069283u);
+  EXPECT_EQ(crc32c(std::string(32, '\0')), 0x8A9136AAu);
+  EXPECT_EQ(crc32c(std::string(32, '\xff')), 0x62A8AB43u);
+  std::string up, down;
+  for (int i = 0; i < 32; ++i) {
+    up.push_back(static_cast<char>(i));
+    down.push_back(static_cast<char>(31 - i));
+  }
+  EXPECT_EQ(crc32c(up), 0x46DD794Eu);
+  EXPECT_EQ(crc32c(down), 0x113FDB5Cu);
+  EXPECT_EQ(crc32c(up.substr(10), crc32c(up.substr(0, 10))), crc32c(up));  // continues
+}
+
+// A flipped bit in a slant (the 26.069 -> 1.45e-307) is a corrupt record named by its
+// offset, never a different number replayed; a flipped bit in the header is refused.
+TEST(RecordingFormat, AFlippedBitIsACorruptRecord) {
+  TempDir d;
+  const auto path = d.file("a.uavlog");
+  const auto at = write_ranges(path, 5);
+  std::string bytes = slurp(path);
+  const double slant = range(2).range_sample().slant_m();
+  const std::string pattern(reinterpret_cast<const char*>(&slant), sizeof slant);
+  const auto p = bytes.find(pattern, at[2]);
+  ASSERT_LT(p, at[3]);
+  bytes[p + 7] = static_cast<char>(bytes[p + 7] ^ 0x40);  // the exponent's top bit
   spit(path, bytes);
-  EXPECT_THAT(error_of([&] { Reader r(path); }), HasSubstr("format version 2 is not supported"));
+  Record rec;
+  Reader r(path);
+  EXPECT_TRUE(r.checksummed());
+  ASSERT_TRUE(r.next(rec));
+  ASSERT_TRUE(r.next(rec));
+  EXPECT_THAT(error_of([&] { r.next(rec); }),
+              HasSubstr("corrupt record at byte " + std::to_string(at[2]) + ": checksum mismatch"));
+
+  bytes = slurp(path);
+  bytes[kMagic.size() + 3] = static_cast<char>(bytes[kMagic.size() + 3] ^ 0x01);
+  spit(path, bytes);
+  EXPECT_THAT(error_of([&] { Reader r2(path); }), AnyOf(HasSubstr("header's checksum does not match"),
+                                                        HasSubstr("does not parse"), HasSubstr("not supported")));
+}
+
+// Version 1 files (before the checksums) are still read, record by record.
+TEST(RecordingFormat, Version1FilesAreStillRead) {
+  TempDir d;
+  const auto path = d.file("old.uavlog");
+  Header h = test_header();
+  h.set_format_version(1);
+  std::string bytes = std::string(kMagic) + framed(h.SerializeAsString(), false);
+  for (int i = 0; i < 4; ++i) bytes += framed(range(i).SerializeAsString(), false);
+  spit(path, bytes);
+  Reader r(path);
+  EXPECT_FALSE(r.checksummed());
+  Record rec;
+  int n = 0;
+  while (r.next(rec)) EXPECT_EQ(rec.range_sample().seq(), static_cast<uint32_t>(n++));
+  EXPECT_EQ(n, 4);
+  EXPECT_FALSE(r.truncated());
 }
 
 TEST(RecordingFormat, CorruptLengthNamesTheByteOffset) {
@@ -270,9 +348,14 @@ TEST(RecordingFormat, CorruptBodyNamesTheByteOffset) {
   const auto at = write_ranges(path, 5);
   const std::string good = slurp(path);
   Record rec;
-  // Bytes that are not protobuf (an invalid wire type 7 tag) in record 2.
-  std::string bytes = good;
-  bytes[at[2] + 1] = '\x0f';
+  // Bytes that are not protobuf (an invalid wire type 7 tag) in record 2, with a matching checksum
+  // (a writer's bug, not a flipped bit).
+  auto splice = [&](size_t i, const std::string& body) {
+    return good.substr(0, at[i]) + framed(body) + good.substr(at[i + 1]);
+  };
+  std::string body = range(2).SerializeAsString();
+  body[0] = '\x0f';
+  std::string bytes = splice(2, body);
   spit(path, bytes);
   EXPECT_THAT(error_of([&] {
                 Reader r(path);
@@ -281,11 +364,11 @@ TEST(RecordingFormat, CorruptBodyNamesTheByteOffset) {
               }),
               HasSubstr("corrupt record at byte " + std::to_string(at[2]) + ": the "));
   // A record whose topic does not match its sample (a misaligned or rewritten record).
-  bytes = good;
-  const auto p = bytes.find("RangeSample", at[3]);
-  ASSERT_LT(p, at[4]);
-  bytes.replace(p, 11, "RangeSamplf");
-  spit(path, bytes);
+  body = range(3).SerializeAsString();
+  const auto p = body.find("RangeSample");
+  ASSERT_NE(p, std::string::npos);
+  body.replace(p, 11, "RangeSamplf");
+  spit(path, splice(3, body));
   EXPECT_THAT(error_of([&] {
                 Reader r(path);
                 while (r.next(rec)) {
@@ -297,9 +380,7 @@ TEST(RecordingFormat, CorruptBodyNamesTheByteOffset) {
   Record empty;
   empty.set_topic("RangeSample");
   std::string e = empty.SerializeAsString();
-  bytes = good.substr(0, at[5]);
-  bytes.push_back(static_cast<char>(e.size()));
-  bytes += e;
+  bytes = good.substr(0, at[5]) + framed(e);
   spit(path, bytes);
   EXPECT_THAT(error_of([&] {
                 Reader r(path);

@@ -2,7 +2,9 @@
 // The .uavlog recording format (idl/recording.proto): a writer and a reader, no DDS.
 //
 // Layout: 8-byte magic "\x89UAVLOG\n", then the Header and the Records, each as a varint length
-// followed by that many bytes of protobuf (protobuf's "delimited" form).
+// followed by that many bytes of protobuf (protobuf's "delimited" form) and, from format version 2,
+// the CRC-32C (Castagnoli, as iSCSI and ext4 use) of those bytes, 4 bytes little-endian. Version 1
+// files (no checksums) are still read.
 //
 // Writer guarantees: the file holds the magic and the header as soon as the constructor returns;
 // every write() appends one complete record to a user-space buffer, flush() hands the buffer to the
@@ -13,8 +15,9 @@
 // Reader guarantees: errors throw FormatError whose message starts with the path:
 // - not a recording (empty, bad magic, unreadable header, unsupported format_version);
 // - a corrupt record, naming its byte offset: a length that cannot be a record's (over
-//   kMaxRecordBytes, an over-long varint), bytes that do not parse, no sample, or a topic name that
-//   does not match the sample's type.
+//   kMaxRecordBytes, an over-long varint), a checksum that does not match its bytes (a flipped bit
+//   anywhere: version 2), bytes that do not parse, no sample, or a topic name that does not match
+//   the sample's type.
 // A file that ends inside a record (the recorder was killed mid-write, the disk filled up) is not
 // an error: next() returns false after the last complete record, truncated() is true and warning()
 // says where and how much was lost.
@@ -32,7 +35,11 @@
 namespace uavloc::recording {
 
 inline constexpr std::string_view kMagic{"\x89UAVLOG\n", 8};
-inline constexpr uint32_t kFormatVersion = 1;
+inline constexpr uint32_t kFormatVersion = 2;     // what the Writer writes
+inline constexpr uint32_t kOldestFormatVersion = 1;  // the oldest the Reader reads (no checksums)
+
+// CRC-32C of `bytes`, continuing from `crc` (0 to start). Check value: "123456789" -> 0xE3069283.
+uint32_t crc32c(std::string_view bytes, uint32_t crc = 0);
 // No record comes near this (a ServiceHealth with 32 counters is < 2 KiB); a larger length is
 // corruption, not a big record.
 inline constexpr uint64_t kMaxRecordBytes = 1u << 20;
@@ -69,7 +76,7 @@ class Writer {
   uint64_t records() const { return records_; }
 
  private:
-  void put(const google::protobuf::MessageLite& m);
+  void put(const google::protobuf::MessageLite& m);  // length, bytes, checksum
   [[noreturn]] void fail(const char* what) const;
 
   std::string path_;
@@ -95,6 +102,7 @@ class Reader {
   uint64_t size() const { return size_; }      // file size in bytes
   uint64_t records() const { return records_; }
   const std::string& path() const { return path_; }
+  bool checksummed() const { return header_.format_version() >= 2; }
 
  private:
   enum class Varint { kOk, kEof, kTooLong };
