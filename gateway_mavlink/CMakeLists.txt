@@ -14,7 +14,7 @@ add_library(mavlink_c INTERFACE)
 add_dependencies(mavlink_c mavlink_generate)
 target_include_directories(mavlink_c SYSTEM INTERFACE ${MAVLINK_GEN_DIR})
 
-# Pure logic: URLs, frame decoding, geodesy, time mapping, pose tracking. No DDS.
+# Pure logic: URLs, frame decoding, geodesy, time mapping, pose tracking, the ground station. No DDS.
 add_library(uavloc_mavlink STATIC
   src/url.cpp
   src/decoder.cpp
@@ -22,6 +22,7 @@ add_library(uavloc_mavlink STATIC
   src/geodesy.cpp
   src/time_map.cpp
   src/pose_tracker.cpp
+  src/ground_station.cpp
   src/udp.cpp
   src/transport.cpp)
 target_include_directories(uavloc_mavlink PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

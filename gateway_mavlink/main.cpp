@@ -8,7 +8,9 @@
 // With a signing key (--signing-key / drone.mavlink_signing_key_file) incoming signed frames are
 // verified (MAVLink 2 signing: signing.hpp), unsigned ones accepted and counted or, with
 // --require-signing, rejected; everything the gateway sends is signed with its own link id.
-// Threads: the I/O thread owns the link, decoder and tracker; the service loop only publishes
+// The ground-station behaviour is the library's (ground_station.hpp: unit-tested with a fake link
+// and clock); this file wires it to the link, the clocks, DDS and the log.
+// Threads: the I/O thread owns the link and the ground station; the service loop only publishes
 // health (thread-safe counters).
 #include <CLI/CLI.hpp>
 
@@ -19,9 +21,7 @@
 #include <memory>
 #include <thread>
 
-#include "uavloc/mavlink/decoder.hpp"
-#include "uavloc/mavlink/pose_tracker.hpp"
-#include "uavloc/mavlink/signing.hpp"
+#include "uavloc/mavlink/ground_station.hpp"
 #include "uavloc/mavlink/transport.hpp"
 #include "uavloc/mavlink/url.hpp"
 #include "uavloc/runtime/admission.hpp"
@@ -30,9 +30,6 @@
 namespace {
 
 using namespace uavloc;
-
-constexpr uint8_t kGcsSysid = 255;  // the conventional ground-station system id
-constexpr uint8_t kGcsCompid = MAV_COMP_ID_MISSIONPLANNER;
 
 struct Options {
   CommonOptions common;
@@ -61,43 +58,42 @@ std::shared_ptr<mav::Signing> make_signing(const Options& o, const config::Drone
   return s;
 }
 
-class Gateway {
+class Gateway : public mav::GroundStationListener {
  public:
   Gateway(Service& svc, const Options& o, const config::Drone& drone)
       : svc_(svc),
         endpoint_(mav::parse_url(o.url.empty() ? drone.mavlink_url() : o.url)),
         drone_id_(o.drone.empty() ? drone.id() : o.drone),
-        home_(geo::Geodetic{svc.config().home().lat_deg(), svc.config().home().lon_deg(),
-                            svc.config().home().alt_m()}),
         heartbeat_timeout_s_(o.heartbeat_timeout_s > 0 ? o.heartbeat_timeout_s : drone.heartbeat_timeout_s()),
         home_from_autopilot_(o.home_from_autopilot || drone.home_from_autopilot()),
-        signing_(make_signing(o, drone)),
-        decoder_(signing_),
-        tracker_(home_,
-                 mav::PoseTracker::Params{
-                     static_cast<uint8_t>(o.sysid >= 0 ? o.sysid : static_cast<int>(drone.sysid())),
-                     static_cast<int64_t>(heartbeat_timeout_s_ * 1e9), home_from_autopilot_}),
         run_(svc.participant(), svc.health(), svc.config().mission().mission_id(), configured_run_id(o.common)),
         poses_(svc.participant(), run_) {
-    if (signing_) signing_->attach(tx_);
+    if (!(heartbeat_timeout_s_ > 0)) {
+      throw std::invalid_argument("drone.heartbeat_timeout_s must be > 0 (got " +
+                                  std::to_string(heartbeat_timeout_s_) + ")");
+    }
     svc.on_readable(run_.condition(), [this] {
       run_.poll();
       poses_.flush();
     });
     svc.every(std::chrono::milliseconds(200), [this] { poses_.flush(); });
-    if (!(heartbeat_timeout_s_ > 0)) {
-      throw std::invalid_argument("drone.heartbeat_timeout_s must be > 0 (got " +
-                                  std::to_string(heartbeat_timeout_s_) + ")");
-    }
     link_ = mav::open_transport(endpoint_);
-    datagrams_ = endpoint_.transport == mav::Transport::kUdpIn || endpoint_.transport == mav::Transport::kUdpOut;
+    mav::GroundStation::Params gp;
+    gp.tracker = mav::PoseTracker::Params{
+        static_cast<uint8_t>(o.sysid >= 0 ? o.sysid : static_cast<int>(drone.sysid())),
+        static_cast<int64_t>(heartbeat_timeout_s_ * 1e9), home_from_autopilot_};
+    gp.datagrams = endpoint_.transport == mav::Transport::kUdpIn || endpoint_.transport == mav::Transport::kUdpOut;
+    signing_ = make_signing(o, drone);
+    const geo::EnuFrame home(geo::Geodetic{svc.config().home().lat_deg(), svc.config().home().lon_deg(),
+                                           svc.config().home().alt_m()});
+    station_ = std::make_unique<mav::GroundStation>(
+        home, gp, signing_, [this](const uint8_t* d, size_t n) { link_->write(d, n); }, *this);
     spdlog::info("MAVLink link {} for drone '{}' (heartbeat timeout {:.1f} s, HOME from {})", endpoint_.str(),
                  drone_id_, heartbeat_timeout_s_, home_from_autopilot_ ? "the autopilot" : "the config");
   }
 
   void run_io() {
     uint8_t buf[2048];
-    auto next_heartbeat = std::chrono::steady_clock::now();
     auto& c_bytes = svc_.health().counter("bytes");
     auto& c_frames = svc_.health().counter("frames");
     auto& c_crc = svc_.health().counter("crc_errors");
@@ -121,46 +117,14 @@ class Gateway {
     auto& c_systime = svc_.health().counter("system_time_samples");
     auto& c_time_source = svc_.health().counter("time_source");  // 0 none 1 arrival 2 SYSTEM_TIME 3 TIMESYNC
     auto& c_home_ignored = svc_.health().counter("home_changes_ignored");
-    mav::TimeSource source = mav::TimeSource::kNone;
-    uint32_t reboots = 0;
     while (!svc_.stopping()) {
       const size_t n = link_->read(buf, sizeof buf, std::chrono::milliseconds(100));
-      const int64_t arrival = SystemClock::instance().now_ns();
-      if (signing_) signing_->advance_clock(arrival);
-      if (n > 0) {
-        const auto frame = [&](const mavlink_message_t& m) { on_frame(m, arrival); };
-        const auto reject = [&](mav::SigningReject why, const mavlink_message_t& m) { on_rejected(why, m); };
-        // One read is one datagram on UDP: a frame never spans two there.
-        if (datagrams_) {
-          decoder_.feed_datagram(buf, n, frame, reject);
-        } else {
-          decoder_.feed(buf, n, frame, reject);
-        }
-        if (decoder_.stats().unsigned_accepted > 0 && !unsigned_logged_) {
-          unsigned_logged_ = true;
-          spdlog::warn("unsigned MAVLink frames accepted (no --require-signing): counted in unsigned_accepted");
-        }
-      }
-      if (tracker_.update_link(arrival)) on_link_lost(arrival);
-      const auto now = std::chrono::steady_clock::now();
-      if (now >= next_heartbeat) {
-        send_heartbeat();
-        if (tracker_.target()) send_timesync();
-        // A lost request (UDP, a radio) or a stream the autopilot stopped: ask again.
-        if (tracker_.link() == mav::Link::kOk && arrival - last_position_ns_ > 2'000'000'000) request_streams();
-        next_heartbeat = std::max(next_heartbeat + std::chrono::seconds(1), now);
-      }
-      if (tracker_.time_map().source() != source) {
-        source = tracker_.time_map().source();
-        spdlog::info("autopilot time from {} (offset {:.3f} s)", mav::to_string(source),
-                     static_cast<double>(tracker_.time_map().offset_ns()) * 1e-9);
-      }
-      if (tracker_.time_map().reboots() != reboots) {
-        reboots = tracker_.time_map().reboots();
-        spdlog::warn("autopilot rebooted (boot time went back): time re-synchronising, streams re-requested");
-        if (tracker_.target()) request_streams();
-      }
-      const auto& d = decoder_.stats();
+      const int64_t mono_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  std::chrono::steady_clock::now().time_since_epoch())
+                                  .count();
+      station_->on_read(buf, n, SystemClock::instance().now_ns(), mono_ns);
+      const auto& d = station_->decoder_stats();
+      const auto& tracker = station_->tracker();
       c_bytes = d.bytes;
       c_frames = d.frames;
       c_crc = d.crc_errors;
@@ -168,9 +132,9 @@ class Gateway {
       c_truncated = d.truncated;
       c_drops = d.dropped;
       c_poses = published_;
-      c_other = tracker_.stats().other_systems;
-      c_lost = tracker_.stats().link_losses;
-      c_reboots = tracker_.time_map().reboots();
+      c_other = tracker.stats().other_systems;
+      c_lost = tracker.stats().link_losses;
+      c_reboots = tracker.time_map().reboots();
       c_sigs = d.signature_errors;
       c_signed = d.signed_frames;
       c_unsigned_ok = d.unsigned_accepted;
@@ -180,13 +144,13 @@ class Gateway {
       c_stale = d.stale_timestamp;
       c_streams = d.too_many_streams;
       c_reconnects = link_->stats().connects > 0 ? link_->stats().connects - 1 : 0;
-      c_timesync = tracker_.time_map().stats().timesync_samples;
-      c_systime = tracker_.time_map().stats().system_time_samples;
-      c_time_source = static_cast<uint64_t>(source);
-      c_home_ignored = tracker_.stats().home_changes_ignored;
+      c_timesync = tracker.time_map().stats().timesync_samples;
+      c_systime = tracker.time_map().stats().system_time_samples;
+      c_time_source = static_cast<uint64_t>(tracker.time_map().source());
+      c_home_ignored = tracker.stats().home_changes_ignored;
     }
     if (signing_) {
-      const auto& d = decoder_.stats();
+      const auto& d = station_->decoder_stats();
       spdlog::info("MAVLink signing: {} signed frames accepted, {} unsigned accepted, {} unsigned rejected, {} bad "
                    "signature, {} replayed, {} stale timestamp, {} over the stream limit",
                    d.signed_frames, d.unsigned_accepted, d.unsigned_rejected, d.bad_signature, d.replayed,
@@ -195,35 +159,43 @@ class Gateway {
   }
 
  private:
-  void on_frame(const mavlink_message_t& m, int64_t arrival) {
-    const auto before = tracker_.link();
-    auto pose = tracker_.on_message(m, arrival);
-    if (tracker_.link() == mav::Link::kOk && before != mav::Link::kOk) {
-      spdlog::info("autopilot sysid {} link {}", *tracker_.target(),
-                   before == mav::Link::kLost ? "regained" : "up");
-      svc_.health().set_state(uavloc_SERVICE_RUNNING);
-      request_streams();
+  // --- what the ground station tells: logs, health, DronePose ---
+  void on_link_up(uint8_t sysid, bool regained) override {
+    spdlog::info("autopilot sysid {} link {}", sysid, regained ? "regained" : "up");
+    svc_.health().set_state(uavloc_SERVICE_RUNNING);
+  }
+
+  void on_link_lost() override {
+    spdlog::warn("autopilot link lost (no heartbeat for {:.1f} s)", heartbeat_timeout_s_);
+    svc_.health().set_state(uavloc_SERVICE_DEGRADED);
+    svc_.health().error("autopilot link lost");
+  }
+
+  void on_autopilot_home(const geo::Geodetic& h, double from_config_m) override {
+    if (home_from_autopilot_) {
+      spdlog::info("ENU origin: the autopilot's HOME ({:.7f}, {:.7f}, {:.2f} m), {:.1f} m from the config's",
+                   h.lat_deg, h.lon_deg, h.alt_m, from_config_m);
+    } else if (from_config_m > 1.0) {
+      spdlog::warn("autopilot HOME is {:.1f} m from the config's HOME; poses use the config's", from_config_m);
     }
-    if (m.msgid == MAVLINK_MSG_ID_HOME_POSITION && tracker_.autopilot_home() && !home_checked_) {
-      home_checked_ = true;
-      const Eigen::Vector3d d = home_.to_enu(*tracker_.autopilot_home());
-      if (home_from_autopilot_) {
-        spdlog::info("ENU origin: the autopilot's HOME ({:.7f}, {:.7f}, {:.2f} m), {:.1f} m from the config's",
-                     tracker_.autopilot_home()->lat_deg, tracker_.autopilot_home()->lon_deg,
-                     tracker_.autopilot_home()->alt_m, d.head<2>().norm());
-      } else if (d.head<2>().norm() > 1.0) {
-        spdlog::warn("autopilot HOME is {:.1f} m from the config's HOME; poses use the config's", d.head<2>().norm());
-      }
-    }
-    if (pose) {
-      last_position_ns_ = arrival;
-      publish(*pose);
-    }
+  }
+
+  void on_time_source(mav::TimeSource source, int64_t offset_ns) override {
+    spdlog::info("autopilot time from {} (offset {:.3f} s)", mav::to_string(source),
+                 static_cast<double>(offset_ns) * 1e-9);
+  }
+
+  void on_reboot() override {
+    spdlog::warn("autopilot rebooted (boot time went back): time re-synchronising, streams re-requested");
+  }
+
+  void on_unsigned_accepted() override {
+    spdlog::warn("unsigned MAVLink frames accepted (no --require-signing): counted in unsigned_accepted");
   }
 
   // Logged once per reason (the counters carry the rest): a flood of forged frames must not flood
   // the log.
-  void on_rejected(mav::SigningReject why, const mavlink_message_t& m) {
+  void on_rejected(mav::SigningReject why, const mavlink_message_t& m) override {
     auto& logged = reject_logged_[static_cast<size_t>(why)];
     if (logged) return;
     logged = true;
@@ -233,22 +205,7 @@ class Gateway {
                  (m.incompat_flags & MAVLINK_IFLAG_SIGNED) ? ", link id " + std::to_string(m.signature[0]) : "");
   }
 
-  void on_link_lost(int64_t now) {
-    spdlog::warn("autopilot link lost (no heartbeat for {:.1f} s)", heartbeat_timeout_s_);
-    svc_.health().set_state(uavloc_SERVICE_DEGRADED);
-    svc_.health().error("autopilot link lost");
-    if (last_) {
-      // A pose that says "from here on nothing is known": unusable, so no range is associated
-      // across the outage.
-      mav::Pose p = *last_;
-      p.stamp_ns = now;
-      p.link = mav::Link::kLost;
-      p.usable = false;
-      publish(p);
-    }
-  }
-
-  void publish(const mav::Pose& p) {
+  void on_pose(const mav::Pose& p) override {
     uavloc_DronePose s{};
     dds::copy_str(s.drone_id, drone_id_);
     s.stamp_ns = p.stamp_ns;
@@ -272,64 +229,19 @@ class Gateway {
     s.seq = static_cast<uint32_t>(published_);
     poses_.write(s);
     ++published_;
-    last_ = p;
-  }
-
-  void send(mavlink_message_t& m) {
-    uint8_t buf[MAVLINK_MAX_PACKET_LEN];
-    const uint16_t n = mavlink_msg_to_send_buffer(buf, &m);
-    link_->write(buf, n);
-  }
-
-  // TIMESYNC request: tc1 = 0, ts1 = our UTC (ns); ArduPilot and PX4 answer with tc1 = their boot
-  // time (ns) and our ts1, which the tracker turns into a round-trip offset sample.
-  void send_timesync() {
-    mavlink_message_t m;
-    mavlink_msg_timesync_pack_status(kGcsSysid, kGcsCompid, &tx_, &m, 0, SystemClock::instance().now_ns());
-    send(m);
-  }
-
-  void send_heartbeat() {
-    mavlink_message_t m;
-    mavlink_msg_heartbeat_pack_status(kGcsSysid, kGcsCompid, &tx_, &m, MAV_TYPE_GCS,
-                                    MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE);
-    send(m);
-  }
-
-  void request_streams() {
-    struct Want {
-      uint32_t msgid;
-      float interval_us;
-    };
-    for (const Want w : {Want{MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 100000.f}, Want{MAVLINK_MSG_ID_GPS_RAW_INT, 100000.f},
-                         Want{MAVLINK_MSG_ID_HOME_POSITION, 1000000.f}, Want{MAVLINK_MSG_ID_SYSTEM_TIME, 1000000.f}}) {
-      mavlink_message_t m;
-      mavlink_msg_command_long_pack_status(kGcsSysid, kGcsCompid, &tx_, &m, *tracker_.target(), 1,
-                                         MAV_CMD_SET_MESSAGE_INTERVAL, 0, static_cast<float>(w.msgid),
-                                         w.interval_us, 0, 0, 0, 0, 0);
-      send(m);
-    }
   }
 
   Service& svc_;
   mav::Endpoint endpoint_;
   std::string drone_id_;
   std::unique_ptr<mav::ByteLink> link_;
-  bool datagrams_ = false;  // UDP: each read is one datagram
-  geo::EnuFrame home_;  // the config's HOME: the mission origin
   double heartbeat_timeout_s_;
   bool home_from_autopilot_;
-  int64_t last_position_ns_ = 0;
   std::shared_ptr<mav::Signing> signing_;  // null without a key
-  mav::FrameDecoder decoder_;
-  mavlink_status_t tx_{};  // our sequence numbers and, with a key, signing of what we send
-  mav::PoseTracker tracker_;
+  std::unique_ptr<mav::GroundStation> station_;
   RunFollower run_;                     // the mission run stamped on every pose
   RunStampedWriter<uavloc_DronePose> poses_;
   uint64_t published_ = 0;
-  std::optional<mav::Pose> last_;
-  bool home_checked_ = false;
-  bool unsigned_logged_ = false;
   std::array<bool, 5> reject_logged_{};  // per mav::SigningReject
 };
 
