@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "uavloc/localization/lsq.hpp"
 #include "uavloc/localization/robust.hpp"
 
 namespace uavloc::localization {
@@ -181,6 +182,22 @@ Result Localizer::run(const AlgorithmInfo& a, const Gd& gd) const {
       Result r = a.fn(corrected, ap);
       if (auto* e = std::get_if<Estimate>(&r)) e->note = with_range_bias(drift_->note, *e);
       return r;
+    }
+  }
+  if (a.fn == &lsq && drift_) {
+    // lsq's region sees the GPS error the joint fit estimated over this GD's measurements.
+    Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();
+    size_t n = 0;
+    for (const Measurement& m : ms) {
+      const auto d = drift_->drones.find(m.drone_id);
+      if (d == drift_->drones.end()) continue;
+      const Eigen::Vector2d e = d->second.at(m.stamp_ns);
+      m2 += e * e.transpose();
+      ++n;
+    }
+    if (n > 0) {
+      ap.gps_error_m2 = m2 / static_cast<double>(n);
+      if (const auto g = drift_->gds.find(gd.info.id); g != drift_->gds.end()) ap.gps_error_m2 += g->second.common_cov_m2;
     }
   }
   Result r = a.fn(ms, ap);

@@ -537,6 +537,48 @@ TEST_F(LocalizerDrift, LateDataAfterTheFinalsRefitsTheFinalsModel) {
   EXPECT_EQ(loc.drift()->model.slow_sigma_m, model.slow_sigma_m);
 }
 
+// A GPS step the table does not know (a satellite change of 1 m halfway): lsq's estimate is what
+// it is, but its region widens by the GPS error the joint drift fit saw over each GD's measurements
+// and holds where gamma_d's alone does not.
+TEST_F(LocalizerDrift, LsqsRegionCarriesTheGpsErrorTheJointFitSaw) {
+  flight = DriftFlight(4, 0.3);  // a mild Gauss-Markov drift
+  const size_t half = flight.drift.size() / 2;
+  const Eigen::Vector2d step(1.1, -0.5);
+  for (size_t i = half; i < flight.drift.size(); ++i) flight.drift[i] += step;
+  for (size_t j = 0; j < flight.gds.size(); ++j)
+    for (Measurement& m : flight.measured[j])
+      if (m.stamp_ns >= static_cast<int64_t>(half) * kStepNs) {
+        m.waypoint_m.head<2>() += step;
+        m.ground_m = ground_distance_m(m.slant_m, m.waypoint_m.z(), flight.gds[j].z());
+      }
+  params.algorithms = {"robust", "lsq"};
+  auto inside = [&](bool drift) {
+    LocalizerParams p = params;
+    if (!drift) p.drift.correlation_s = 0;
+    FakeClock clock{kT0};
+    Localizer loc(infos(true), p, clock);
+    feed(loc, clock);
+    loc.set_mission_done(true);
+    int in = 0, n = 0;
+    for (int i = 0; i < 50 && !loc.finalized(); ++i) {
+      clock.advance(std::chrono::milliseconds(100));
+      for (const auto& u : loc.poll()) {
+        if (u.status != Status::kFinal || u.algorithm != "lsq") continue;
+        const auto& e = std::get<Estimate>(u.result);
+        const size_t j = static_cast<size_t>(std::stoi(u.gd_id.substr(2)) - 1);
+        const Eigen::Vector2d err = e.xy_m - flight.gds[j].head<2>();
+        in += err.transpose() * e.cov_m2.inverse() * err <= 5.991 ? 1 : 0;
+        ++n;
+      }
+    }
+    EXPECT_EQ(n, static_cast<int>(flight.gds.size()));
+    return in;
+  };
+  const int with_track = inside(true), table_only = inside(false);
+  EXPECT_LE(table_only, 8) << "the step must take the GDs seen after it out of gamma_d's region";
+  EXPECT_EQ(with_track, 10) << "table only: " << table_only;
+}
+
 // A shard publishes its own GDs only, but corrects with the drift of all of them: its estimates
 // equal the single localizer's.
 TEST_F(LocalizerDrift, AShardPublishesItsGdsWithTheDriftOfAll) {

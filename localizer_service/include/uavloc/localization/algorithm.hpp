@@ -69,6 +69,11 @@ struct AlgorithmParams {
   // region along the direction it moves the estimate. Not estimated: a fit of k absorbs other
   // range-dependent errors (altitude, NLoS) and moves every estimate with them.
   double range_scale_sigma = 0;
+  // lsq, set by the localizer when the joint drift fit ran: the second moment of the drone's GPS
+  // error over this GD's measurements as that fit estimated it (its track, plus its uncertainty
+  // for this GD). lsq's estimate does not use it; its region's GPS term is the larger of this and
+  // gamma_d's isotropic one, so a GPS worse than the table (a step, a slow drift) widens it.
+  Eigen::Matrix2d gps_error_m2 = Eigen::Matrix2d::Zero();
   int max_iterations = 50;             // Gauss-Newton
   double tolerance_m = 1e-9;           // Gauss-Newton stops when a step is shorter than this
 };
