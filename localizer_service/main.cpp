@@ -374,8 +374,8 @@ int main(int argc, char** argv) {
   for (const auto& a : loc::algorithms()) names.emplace_back(a.name);
   app.add_option("--algorithms,--algorithm", opt.params.algorithms,
                  algorithm_help() + "\nDefault: localizer.algorithms of the config, else all of "
-                                    "them (the dashboard's default --primary is lsq; the demo's "
-                                    "best is robust)")
+                                    "them (robust is the most accurate and the dashboard's default "
+                                    "--primary)")
       ->delimiter(',')
       ->check(CLI::IsMember(names));
   app.add_option("--range-latency-ms", opt.params.range_latency_ms,

@@ -9,7 +9,7 @@
 // so the gateway may close and reopen the device without the pty hanging up; destroying the tag
 // is what makes the device vanish for the gateway (it reads EIO / hang-up).
 //
-// Behaviour, as PANS (reference/dwm1001-formats.md):
+// Behaviour, as PANS (the DWM1001 Firmware API Guide and PANS shell output; docs/dwm1001.md):
 //   TLV mode (as it boots): requests are TLV frames (type, length, value). dwm_loc_get (0C 00) is
 //     answered with the latest epoch (40 01 00, 41 0D + the tag position, 49 <len> <count> + 20
 //     bytes per anchor: distance in mm, quality 100), so polling twice within an epoch returns the

@@ -1,4 +1,4 @@
-// Parsers on the exact example lines of reference/dwm1001-formats.md, and on broken variants.
+// Parsers on the exact example lines of the DWM1001 Firmware API Guide and PANS shell output; docs/dwm1001.md, and on broken variants.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The TLV decoder on hand-written frames (the layout of reference/dwm1001-formats.md, bytes typed
+// The TLV decoder on hand-written frames (the layout of the DWM1001 Firmware API Guide and PANS shell output; docs/dwm1001.md, bytes typed
 // out here, not produced by the code under test), across read boundaries, with garbage, cuts,
 // error codes and impossible values; and the simulator's encoder checked against it.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #pragma once
-// Parsers for the line formats a UWB tag streams (reference/dwm1001-formats.md):
+// Parsers for the line formats a UWB tag streams (the DWM1001 Firmware API Guide and PANS shell output; docs/dwm1001.md):
 //
 //   lec    DIST,<count>,AN0,<addr>,x,y,z,dist,...,AN<count-1>,...[,POS,x,y,z,qf]
 //   les    <addr>[x,y,z]=dist ... le_us=<n> est[x,y,z,qf]

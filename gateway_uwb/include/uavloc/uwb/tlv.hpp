@@ -1,5 +1,5 @@
 #pragma once
-// The DWM1001 binary TLV API as the host sees it on the UART (reference/dwm1001-formats.md):
+// The DWM1001 binary TLV API as the host sees it on the UART (the DWM1001 Firmware API Guide and PANS shell output; docs/dwm1001.md):
 // the gateway writes `dwm_loc_get` (0C 00) and the module answers
 //
 //   40 01 <err>                                   status; err != 0 ends the response

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's six algorithms (Bettisorbelli et al.; the reading of
-// the project brief's reference/algorithms.md), each a pure function like lsq().
+// docs/algorithms.md), each a pure function like lsq().
 //
 // Shared contract:
 // - Usable measurements: finite waypoint and slant, ground distance >= d_min. Measurements are
