@@ -21,6 +21,7 @@ add_library(uavloc_runtime STATIC
   runtime/access.cpp
   runtime/admission.cpp
   runtime/config.cpp
+  runtime/dds_status.cpp
   runtime/service.cpp
   ${_embedded}
   ${_access_table})

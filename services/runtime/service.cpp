@@ -236,7 +236,7 @@ void Health::fill(uavloc_ServiceHealth& out, std::vector<uavloc_Counter>& storag
   std::lock_guard lock(mu_);
   storage.clear();
   for (const auto& [k, v] : counters_) {
-    if (storage.size() == 32) break;  // the IDL bound
+    if (storage.size() == kMaxHealthCounters) break;  // the IDL bound
     uavloc_Counter c{};
     dds::copy_str(c.name, k);
     c.value = v->load();
@@ -306,6 +306,31 @@ void Service::every(std::chrono::milliseconds period, std::function<void()> fn) 
 void Service::stop() { shutdown_.request(); }
 
 void Service::publish_health() {
+  // DDS's own statuses: counters in every service's health, and a warning when one grows (at most
+  // one per kind every 10 s; the counter carries the rest).
+  const dds::StatusTotals st = dds::status_totals(participant_.handle());
+  health_.counter("dds_sample_lost") = st.sample_lost;
+  health_.counter("dds_sample_rejected") = st.sample_rejected;
+  health_.counter("dds_incompatible_qos") = st.incompatible_qos;
+  const auto now = std::chrono::steady_clock::now();
+  auto report = [&](size_t k, uint64_t total, uint64_t before, const std::string& topic, const char* what) {
+    if (total <= before || now - dds_status_logged_[k] < std::chrono::seconds(10)) return false;
+    spdlog::warn("DDS: {} on {} ({} in all; counter dds_{})", what, topic.empty() ? "a topic" : topic, total,
+                 k == 0 ? "sample_lost" : k == 1 ? "sample_rejected" : "incompatible_qos");
+    dds_status_logged_[k] = now;
+    return true;
+  };
+  dds::StatusTotals logged = dds_status_;
+  if (report(0, st.sample_lost, dds_status_.sample_lost, st.sample_lost_topic, "samples lost before a reader got them"))
+    logged.sample_lost = st.sample_lost;
+  if (report(1, st.sample_rejected, dds_status_.sample_rejected, st.sample_rejected_topic,
+             "samples rejected by a reader's resource limits"))
+    logged.sample_rejected = st.sample_rejected;
+  if (report(2, st.incompatible_qos, dds_status_.incompatible_qos, st.incompatible_qos_topic,
+             "a match refused for incompatible QoS"))
+    logged.incompatible_qos = st.incompatible_qos;
+  dds_status_ = logged;
+
   uavloc_ServiceHealth h{};
   std::vector<uavloc_Counter> storage;
   dds::copy_str(h.service_id, id_);

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "uavloc/runtime/dds.hpp"
+#include "uavloc/runtime/topics.hpp"
 
 namespace uavloc::recording {
 
@@ -229,7 +230,7 @@ void from_proto(const ServiceHealth& in, uavloc_ServiceHealth& out,
   out.pid = in.pid();
   storage.clear();
   for (const auto& c : in.counters()) {
-    if (storage.size() == 32) break;  // the IDL bound
+    if (storage.size() == uavloc::kMaxHealthCounters) break;  // the IDL bound
     uavloc_Counter k;
     std::memset(&k, 0, sizeof k);
     copy_str(k.name, c.name());

@@ -235,12 +235,12 @@ TEST(RecordingSamples, MirrorCasesAndTopicNamesAgreeWithTheDdsTopics) {
 
 TEST(RecordingSamples, HealthCountersBeyondTheIdlBoundAreDropped) {
   ServiceHealth p;
-  for (int i = 0; i < 40; ++i) p.add_counters()->set_value(static_cast<uint64_t>(i));
+  for (int i = 0; i < 70; ++i) p.add_counters()->set_value(static_cast<uint64_t>(i));
   uavloc_ServiceHealth h;
   std::vector<uavloc_Counter> storage;
   from_proto(p, h, storage);
-  EXPECT_EQ(h.counters._length, 32u);
-  EXPECT_EQ(h.counters._buffer[31].value, 31u);
+  EXPECT_EQ(h.counters._length, kMaxHealthCounters);
+  EXPECT_EQ(h.counters._buffer[kMaxHealthCounters - 1].value, kMaxHealthCounters - 1);
 }
 
 }  // namespace

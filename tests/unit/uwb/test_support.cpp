@@ -4,6 +4,7 @@
 #include <set>
 
 #include "uavloc/runtime/clock.hpp"
+#include "uavloc/runtime/topics.hpp"
 #include "uavloc/uwb/device_link.hpp"
 #include "uavloc/uwb/range_mapper.hpp"
 #include "uavloc/uwb/serial_port.hpp"
@@ -79,8 +80,8 @@ TEST(StreamStats, CounterNamesAreStableAndUnique) {
       EXPECT_TRUE(names.insert(n).second) << n;
       EXPECT_LE(n.size(), 31u) << n;  // ServiceHealth counter names are string<31>
     });
-    // With the gateway's own two counters, within the IDL bound of 32.
-    EXPECT_LE(names.size() + 2, 32u) << to_string(m);
+    // With the gateway's own counters and the runtime's three DDS ones, within the IDL bound.
+    EXPECT_LE(names.size() + 5, kMaxHealthCounters) << to_string(m);
     return names;
   };
   std::map<std::string, uint64_t> values;

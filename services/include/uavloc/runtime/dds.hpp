@@ -252,6 +252,20 @@ bool Writer<T>::wait_for_readers(uint32_t n, std::chrono::nanoseconds timeout) c
   return true;
 }
 
+// DDS's own account of what went wrong on a participant's readers and writers (Cyclone's
+// statuses, totals since each entity's creation): samples lost before they reached a reader,
+// samples a reader rejected (its resource limits), and matches refused for incompatible QoS
+// (requested on readers, offered on writers). The *_topic fields name a topic whose total grew
+// since the previous call (empty when none did).
+struct StatusTotals {
+  uint64_t sample_lost = 0;
+  uint64_t sample_rejected = 0;
+  uint64_t incompatible_qos = 0;
+  std::string sample_lost_topic, sample_rejected_topic, incompatible_qos_topic;
+};
+// Walks every reader and writer of `participant` (through its publishers and subscribers).
+StatusTotals status_totals(dds_entity_t participant);
+
 // Copies s into a bounded IDL string (char[N]), truncating; always NUL-terminates.
 template <size_t N>
 void copy_str(char (&dst)[N], std::string_view s) {

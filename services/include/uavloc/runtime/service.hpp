@@ -14,6 +14,7 @@
 // Service: participant, ServiceHealth publishing (1 Hz and on change), a waitset loop that
 // dispatches read conditions and periodic tasks on the calling thread. Handlers run on that thread
 // only; other threads talk to the loop through thread-safe Health counters or wake().
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -158,6 +159,9 @@ class Service {
   dds::WaitSet waitset_;
   int shutdown_token_ = -1;
   Health health_;
+  // DDS's own statuses (dds::status_totals) as last published, and when each kind was last logged.
+  dds::StatusTotals dds_status_;
+  std::array<std::chrono::steady_clock::time_point, 3> dds_status_logged_{};
   std::vector<std::function<void()>> handlers_;
   std::deque<Periodic> periodic_;
 };

@@ -4,6 +4,11 @@
 #include "uavloc/runtime/dds.hpp"
 #include "uavloc/runtime/qos.hpp"
 
+namespace uavloc {
+// ServiceHealth.counters' bound in idl/uavloc.idl: counters beyond it (in name order) are not sent.
+inline constexpr size_t kMaxHealthCounters = 64;
+}  // namespace uavloc
+
 namespace uavloc::dds {
 
 #define UAVLOC_TOPIC(TYPE, NAME, PROFILE)                                           \
