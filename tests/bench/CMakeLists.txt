@@ -38,8 +38,12 @@ add_test(NAME accuracy_mismatch_checks
 # range bias and carried scale), in a second test so the two run side by side.
 add_test(NAME accuracy_mismatch_checks_slow_and_systematic
   COMMAND study_accuracy --suite mismatch --seeds 1-3 --check --scenarios gm-300,gps-walk,anchor-bias,range-scale)
+# And on a GPS step, a slow drift, dense NLoS and the white-GPS field (lsq's region there follows
+# the residuals' correlation and the joint fit's GPS track; the field: 9 GDs 100 m apart).
+add_test(NAME accuracy_mismatch_checks_steps_nlos_field
+  COMMAND study_accuracy --suite mismatch --seeds 1-3 --check --scenarios gm-120,gps-steps,nlos-dense,field-white)
 set_tests_properties(accuracy_mismatch_runs accuracy_mismatch_checks accuracy_mismatch_checks_slow_and_systematic
-  PROPERTIES LABELS "unit;accuracy" TIMEOUT 600)
+  accuracy_mismatch_checks_steps_nlos_field PROPERTIES LABELS "unit;accuracy" TIMEOUT 600)
 
 # The cost of DDS Security (issue 14): RangeSample -> PositionEstimate round trips on loopback,
 # unsecured and secured (tests/bench/secure_bus.sh runs both). A benchmark: not a test.
