@@ -634,9 +634,7 @@ std::optional<DriftTrack> estimate_drift(std::span<const GdMeasurementsRef> gds,
         Hb(2, 1) = Hb(1, 2) = H.coeff(ib, i + 1);
       }
       const Eigen::Matrix2d conditional = Eigen::Matrix3d(Hb.inverse()).topLeftCorner<2, 2>();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(marginal - conditional);
-      const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
-      out[b] = {marginal, eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose()};
+      out[b] = {marginal, detail::psd_part(marginal - conditional)};
     }
     // A range scale k (not estimated: a fit of it absorbs other range-dependent errors) moves the
     // joint solution by k H^-1 J^T W s, through the drift too: each GD's share of that motion enters

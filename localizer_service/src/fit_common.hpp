@@ -21,6 +21,14 @@ inline constexpr double kDistinctMinimum_m = 0.5;
 
 // The robust loss rho(u) on a whitened residual u (Huber, or Cauchy, of scale k in sigmas; see
 // AlgorithmParams) and its IRLS weight rho'(u) / u. Shared by robust and the joint drift fit.
+// The positive semi-definite part of a symmetric 2x2 matrix (its negative eigenvalues set to 0;
+// only the lower triangle is read): how much one covariance exceeds another along any direction.
+inline Eigen::Matrix2d psd_part(const Eigen::Matrix2d& m) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(m);
+  const Eigen::Vector2d lambda = eig.eigenvalues().cwiseMax(0.0);
+  return eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+}
+
 inline double robust_loss(double u, bool huber, double k) {
   const double a = std::abs(u);
   if (huber) return a <= k ? 0.5 * u * u : k * a - 0.5 * k * k;

@@ -236,20 +236,14 @@ Result lsq(std::span<const Measurement> measurements, const AlgorithmParams& par
   Eigen::Matrix2d fit_cov = sigma2 * JtJ_inv;
   {
     const Eigen::Matrix2d hac = JtJ_inv * score_covariance_hac(ms, res) * JtJ_inv;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> extra(0.5 * (hac + hac.transpose()) - fit_cov);
-    const Eigen::Vector2d lambda = extra.eigenvalues().cwiseMax(0.0);
-    if (lambda.allFinite())
-      fit_cov += extra.eigenvectors() * lambda.asDiagonal() * extra.eigenvectors().transpose();
+    const Eigen::Matrix2d extra = psd_part(0.5 * (hac + hac.transpose()) - fit_cov);
+    if (extra.allFinite()) fit_cov += extra;
   }
   // The GPS term: gamma_d's, or what the joint drift fit saw over this GD's measurements where it
   // is larger along some direction.
   Eigen::Matrix2d gps_cov = sigma_roll * sigma_roll * Eigen::Matrix2d::Identity();
-  if (params.gps_error_m2.allFinite() && params.gps_error_m2 != Eigen::Matrix2d::Zero()) {
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> extra(0.5 * (params.gps_error_m2 + params.gps_error_m2.transpose()) -
-                                                         gps_cov);
-    const Eigen::Vector2d lambda = extra.eigenvalues().cwiseMax(0.0);
-    gps_cov += extra.eigenvectors() * lambda.asDiagonal() * extra.eigenvectors().transpose();
-  }
+  if (params.gps_error_m2.allFinite() && params.gps_error_m2 != Eigen::Matrix2d::Zero())
+    gps_cov += psd_part(0.5 * (params.gps_error_m2 + params.gps_error_m2.transpose()) - gps_cov);
   e.cov_m2 = fit_cov + gps_cov;
   // Systematic range errors the fit cannot see in its residuals (a module's constant offset b, a
   // scale k common to every range): the estimate moves by (J^T J)^-1 J^T times the ranges' shift
